@@ -85,8 +85,11 @@ def test_plans_have_unique_ids_and_the_requested_sizes():
         ids = [j.run_id for j in module.plan("default")]
         assert len(ids) == len(set(ids))
     assert len(clutter.plan("paper")) == 170
-    points = {(j.params["density"], j.params["path"], j.params["delay_ms"]) for j in delay.plan("paper")}
-    assert len(points) == 3 * (1 + 3 * 6) and len(delay.plan("paper")) == 30 * len(points)
+    for size in ("default", "paper"):   # the delay axis, >= 30 runs at every point
+        jobs = delay.plan(size)
+        points = {(j.params["density"], j.params["path"], j.params["delay_ms"]) for j in jobs}
+        assert {p[2] for p in points} == {0, 10, 20, 50, 100, 200, 500}
+        assert len(points) == 3 * (1 + 3 * 6) and len(jobs) == 30 * len(points)
     both = next(j for j in delay.plan("default") if j.params["path"] == "both" and j.params["delay_ms"] == 200)
     assert both.config.run.relay.sensor.delay_ms == 100 and both.config.run.relay.motor.delay_ms == 100
     # run k at a density sees the same layout at every delay and path
