@@ -50,6 +50,8 @@ typedef struct gf_pop {
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */
   int word_off; /* offset into gf_data.active */
+  int period;    /* TDE kinds: steps between the spikes of a saturated burst (n_ref + 1); 0: no bursts */
+  int burst_off; /* offset of its `period` phase bitmaps (n_words each) in gf_data.burst */
 } gf_pop;
 
 /* A projection: either sparse rows (per source neuron, global buffer index and weight) or a broadcast of
@@ -99,7 +101,7 @@ struct gf_model {
   int dc_window, dc_cap;
   double dc_amplitude;
   size_t event_capacity;
-  int total_words, total_hist;
+  int total_words, total_hist, total_burst_words;
   /* read-out */
   int pop_sptc, pop_wta, pop_mot1, pop_mot2, pop_ofi; /* -1 when absent */
   double rate_decay_slow, rate_decay_fast, rate_norm;
@@ -138,6 +140,9 @@ struct gf_data {
   uint8_t *quiet;   /* stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
   int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
+  uint8_t *in_burst; /* a sleeper inside a saturated burst (see gf_step.c) */
+  uint64_t *burst;   /* per population and phase (step mod period): the sleepers whose burst fires at that phase
+                        (derived from in_burst and since; rebuilt on load) */
   int32_t wheel_n[GF_WHEEL]; /* entries per slot (an upper bound: stale entries count until seen) */
   int32_t n_active[GF_MAX_POPS];
   /* spikes of the current step (global indices) and the delayed-projection history */
@@ -184,9 +189,11 @@ int64_t gf_pending_step(const gf_model *m, const gf_pending *p);
 /* Give a follower its own state (a copy of the reference), or wake a sleeper: its state then holds at
  * the start of iteration `at`. */
 void gf_materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at);
-/* The state of neuron g advanced k iterations without input (in place, on the given arrays' element). */
-void gf_propagate(const gf_pop *p, double *u, double *iex, double *iin, double *gain, double *itp, int32_t *r,
-                  int64_t k);
+/* The state of sleeper g (active, not awake) of population p at the start of iteration `at` (>= its `since`). */
+void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
+                      double *gain, double *itp, int32_t *r);
+/* Rebuild the burst phase bitmaps from in_burst (after loading a state); clears inconsistent marks. */
+void gf_burst_rebuild(const gf_model *m, gf_data *d);
 /* Membrane response over a span h (ms) to a unit exponential current (spec 1.2; singular case included). */
 double gf_propagator_21(double tau_syn, double tau_m, double c_m, double h);
 /* The multi-step propagators and response peaks of a population. */

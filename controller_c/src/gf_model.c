@@ -421,6 +421,9 @@ gf_status gf_model_create(const gf_config *cfg, gf_model **model, char *msg, siz
     /* a neuron at rest without input stays at rest only below threshold */
     pp->always_step = m->stepwise || pp->theta <= 0 || pp->i_e != 0;
     pp->refractory_sleep = !pp->always_step && pp->n_ref > 0 && pp->n_ref + 1 < GF_WHEEL;
+    pp->period = !pp->always_step && pp->kind != GF_KIND_IAF ? pp->n_ref + 1 : 0;
+    pp->burst_off = m->total_burst_words;
+    m->total_burst_words += pp->period * pp->n_words;
   }
   m->n_rng += 1; /* the mode N subsampling stream */
   *model = m;

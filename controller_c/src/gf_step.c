@@ -107,15 +107,117 @@ static GF_INLINE void propagate(const gf_pop *p, gf_kind kind, double *u, double
   else propagate_span(p, kind, 0, u, iex, iin, gain, itp, r, k);
 }
 
-void gf_propagate(const gf_pop *p, double *u, double *iex, double *iin, double *gain, double *itp, int32_t *r,
-                  int64_t k) {
-  propagate(p, p->kind, u, iex, iin, gain, itp, r, k);
+/* ---- saturated bursts ---------------------------------------------------------------------------
+ * A TDE neuron that has just fired and, without further input, fires again at the first step after its
+ * refractory period keeps doing so every period = n_ref + 1 steps while the decaying trigger current suffices
+ * (the gain is constant: no rising trigger, not yet cleared). Its spikes are then known in closed form: it sleeps
+ * through the whole burst (wheel entry at the step after it) and the phase bitmap of its population emits its
+ * spikes at the steps = its start (mod period). Between those spikes its state is the reset potential, the
+ * refractory count from the last spike and the currents decayed from the start; an input ends the burst early. */
+
+/* Does burst spike j, at free step k = period * j - 1 counted from the stored state (it0, fac0), happen? The
+ * update of that step from the reset potential, as update_tde_kind computes it. */
+static GF_INLINE int burst_fires(const gf_pop *p, gf_kind kind, double it0, double fac0, double gain, int64_t k) {
+  const double it = it0 * e_pow(p->e11ex, p->tau_ex, k);
+  if (it < p->gain_reset) return 0; /* the gain is cleared first */
+  double u;
+  if (kind == GF_KIND_TDE_NEST) {
+    u = p->u_reset * p->p22 + (it * gain) * p->p21ex;
+  } else {
+    const double fac = fac0 * e_pow(p->e11in, p->tau_in, k);
+    u = p->u_reset * p->p22 + fac * p->p21in + (p->semd_scale * gain * it) * p->p21ex;
+  }
+  return u >= p->theta;
+}
+
+/* Number of consecutive burst spikes j = 1, 2, ... (0: none). The drive falls with j, so the spikes that happen are
+ * j = 1 .. length. NEST TDE: estimated in closed form (one current), then settled exactly by the evaluation of
+ * the update; otherwise doubling and bisection. */
+static GF_INLINE int64_t burst_length(const gf_pop *p, gf_kind kind, double it0, double fac0, double gain) {
+  const int64_t period = p->period, longest = (int64_t)1 << 24;
+  if (!burst_fires(p, kind, it0, fac0, gain, period - 1)) return 0;
+  if (kind == GF_KIND_TDE_NEST) {
+    /* trigger current needed at the free step: above the gain reset, and enough to lift reset to threshold */
+    const double need_drive = (p->theta - p->u_reset * p->p22) / (gain * p->p21ex);
+    const double need = need_drive > p->gain_reset ? need_drive : p->gain_reset;
+    const double k_last = log(it0 / need) * p->tau_ex / (GF_STEP_US * 1e-3); /* E(k) >= need / it0 */
+    int64_t j = k_last < (double)(longest * period) ? (int64_t)((k_last + 1) / (double)period) : longest;
+    if (j < 1) j = 1;
+    while (j > 1 && !burst_fires(p, kind, it0, fac0, gain, period * j - 1)) --j;
+    while (j < longest && burst_fires(p, kind, it0, fac0, gain, period * (j + 1) - 1)) ++j;
+    return j;
+  }
+  int64_t fires = 1, fails = 2;
+  while (burst_fires(p, kind, it0, fac0, gain, period * fails - 1)) {
+    fires = fails;
+    if (fails >= longest) return fires;
+    fails *= 2;
+  }
+  while (fails - fires > 1) {
+    const int64_t mid = fires + (fails - fires) / 2;
+    if (burst_fires(p, kind, it0, fac0, gain, period * mid - 1)) fires = mid;
+    else fails = mid;
+  }
+  return fires;
+}
+
+static inline uint64_t *burst_word(const gf_pop *p, gf_data *d, int64_t phase_step, int j) {
+  return &d->burst[p->burst_off + (size_t)(phase_step % p->period) * (size_t)p->n_words + (size_t)(j >> 6)];
+}
+
+/* The state of a sleeper at the start of iteration `at`, from the stored state valid at `since`. */
+static GF_INLINE void sleeper_state(const gf_pop *p, gf_kind kind, int in_burst, int64_t since, int64_t at, double *u,
+                                    double *iex, double *iin, double *gain, double *itp, int32_t *r) {
+  const int64_t k = at - since;
+  if (!in_burst || k < p->period) {
+    propagate(p, kind, u, iex, iin, gain, itp, r, k); /* before the first burst spike: refractory only */
+    return;
+  }
+  const int64_t after_spike = k % p->period; /* steps since the last burst spike, which left u at reset */
+  const double it0 = *iex;
+  *u = p->u_reset;
+  *r = (int32_t)(p->n_ref - after_spike);
+  *itp = it0 * e_pow(p->e11ex, p->tau_ex, k - 1);
+  *iex = it0 * e_pow(p->e11ex, p->tau_ex, k);
+  *iin *= e_pow(p->e11in, p->tau_in, k);
+  if (*itp < p->gain_reset) *gain = 0; /* cleared at the last iteration (the trigger current only fell) */
+}
+
+void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
+                      double *gain, double *itp, int32_t *r) {
+  *u = d->u[g], *iex = d->iex[g], *iin = d->iin[g], *gain = d->m[g], *itp = d->itp[g], *r = d->r[g];
+  sleeper_state(p, p->kind, d->in_burst[g], d->since[g], at, u, iex, iin, gain, itp, r);
+}
+
+void gf_burst_rebuild(const gf_model *m, gf_data *d) {
+  memset(d->burst, 0, (size_t)m->total_burst_words * sizeof *d->burst);
+  for (int pi = 0; pi < m->n_pops; ++pi) {
+    const gf_pop *p = &m->pop[pi];
+    for (int j = 0; j < p->size; ++j) {
+      const int32_t g = p->offset + j;
+      if (!d->in_burst[g]) continue;
+      const uint64_t bit = 1ULL << (j & 63);
+      const int asleep = (d->active[p->word_off + (j >> 6)] & bit) && !(d->awake[p->word_off + (j >> 6)] & bit);
+      const int64_t start = d->since[g] - 1, span = d->wake_at[g] - start;
+      /* only what a save can hold: an asleep TDE neuron woken one period after its last burst spike */
+      if (p->period && asleep && start >= 0 && d->wake_at[g] != GF_FOREVER && span >= 2 * p->period &&
+          span % p->period == 0)
+        *burst_word(p, d, start, j) |= bit;
+      else
+        d->in_burst[g] = 0;
+    }
+  }
 }
 
 static GF_INLINE void wake_kind(const gf_model *m, gf_data *d, int pi, gf_kind kind, int32_t g, int64_t at) {
   const gf_pop *p = &m->pop[pi];
   const int j = g - p->offset;
-  propagate(p, kind, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g], &d->r[g], at - d->since[g]);
+  sleeper_state(p, kind, d->in_burst[g], d->since[g], at, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g],
+                &d->r[g]);
+  if (d->in_burst[g]) {
+    *burst_word(p, d, d->since[g] - 1, j) &= ~(1ULL << (j & 63));
+    d->in_burst[g] = 0;
+  }
   d->awake[p->word_off + (j >> 6)] |= 1ULL << (j & 63);
   d->wake_at[g] = GF_FOREVER;
 }
@@ -136,6 +238,17 @@ static inline void sleep_until(const gf_model *m, gf_data *d, const gf_pop *p, u
     d->wheel[wheel_slot(wake_at) * (size_t)m->total_words + (size_t)(p->word_off + (j >> 6))] |= 1ULL << (j & 63);
     d->wheel_n[wheel_slot(wake_at)]++;
   }
+}
+
+/* After its spike now: sleep through the burst if the next spike already is one (returns 1). */
+static GF_INLINE int start_burst(const gf_model *m, gf_data *d, const gf_pop *p, gf_kind kind, uint64_t *awake, int b,
+                                 int32_t g, double it, double fac, double gain) {
+  const int64_t length = burst_length(p, kind, it, fac, gain);
+  if (length < 1) return 0;
+  sleep_until(m, d, p, awake, b, g, d->step + p->period * (length + 1));
+  d->in_burst[g] = 1;
+  *burst_word(p, d, d->step, g - p->offset) |= 1ULL << ((g - p->offset) & 63);
+  return 1;
 }
 
 /* The sleepers of population pi scheduled for this step; returns the entries kept for a later turn. */
@@ -433,13 +546,18 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
   const int n = m->n_neurons;
   const double tol = m->quiet_tol;
   const int spinn = kind == GF_KIND_TDE_SPINN;
+  const uint64_t *bursting = p->period ? burst_word(p, d, d->step, 0) : NULL;
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    uint64_t bits = *awake;
+    uint64_t bits = *awake | (bursting ? bursting[wi] : 0);
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
+      if (!((*awake >> b) & 1)) { /* a burst spike of a sleeper */
+        record_spike(m, d, pi, g);
+        continue;
+      }
       double u = d->u[g], it = d->iex[g], fac = d->iin[g], gain = d->m[g];
       int32_t r = d->r[g];
       if (!spinn) {
@@ -468,7 +586,8 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       fac = fac * p->p11in + in_fac;
       d->buf[g] = 0;
       d->buf[n + g] = 0;
-      if (u >= p->theta) {
+      const int fired = u >= p->theta;
+      if (fired) {
         u = p->u_reset;
         r = p->n_ref;
         record_spike(m, d, pi, g);
@@ -488,7 +607,8 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       d->itp[g] = itp;
       /* asleep only when no gain step is due (the trigger current is not rising) */
       d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
-      if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref))
+      if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref) &&
+          !(fired && p->period && start_burst(m, d, p, kind, awake, b, g, it, fac, gain)))
         settle(m, d, p, kind, awake, b, g, u, it, fac, gain, r);
     }
   }
@@ -951,7 +1071,7 @@ gf_status gf_neuron(const gf_model *model, const gf_data *data, int population, 
   double iin = own ? data->iin[g] : data->ref_iin[population];
   double gain = own ? data->m[g] : 0, itp = own ? data->itp[g] : 0;
   int32_t r = own ? data->r[g] : data->ref_r[population];
-  if (own && !awake) gf_propagate(p, &u, &iex, &iin, &gain, &itp, &r, data->step - data->since[g]);
+  if (own && !awake) gf_sleeper_state(p, data, g, data->step, &u, &iex, &iin, &gain, &itp, &r);
   state->v_m = p->e_l + u;
   state->i_ex = iex;
   state->i_in = iin;
