@@ -73,6 +73,11 @@ def test_delay(tmp_path, scheduler):
     for points in curves.values():
         assert [p["delay_ms"] for p in points] == [0.0, 200.0]
         assert all(0 <= p["success"] <= 1 and p["success_ci95"][0] <= p["success"] for p in points)
+    motor = read_table(out / "runs" / "d30-none-0ms-000" / "motor.csv")
+    turning = sum(row["turning"] != "0" for row in motor) / len(motor)
+    assert 0 < turning < 1 and curves["both"][0]["turning_fraction"] == turning
+    # pooled over the paths: d = 0 is one run, d = 200 ms the three paths' runs
+    assert [(p["delay_ms"], p["runs"]) for p in headline["pooled_over_paths"]["0.3"]] == [(0.0, 1), (200.0, 3)]
     # the same layout at every delay and path: one obstacle count, one seed
     configs = [json.loads((out / "runs" / k / "config.json").read_text()) for k in table]
     assert len({c["obstacles"] for c in configs}) == 1 and len({c["config"]["world"]["seed"] for c in configs}) == 1

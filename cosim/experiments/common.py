@@ -19,6 +19,7 @@ from world import AU_M
 
 PLANT = "nrp"
 TRAJECTORY = "trajectory.csv"
+MOTOR = "motor.csv"
 
 
 def seed_of(text: str) -> int:

@@ -16,9 +16,10 @@ RC = {"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8, "legend.fontsize
       "ytick.labelsize": 7}
 
 
-def panel(width_in: float = 3.3, height_in: float = 2.4, ncols: int = 1) -> tuple[Figure, list[Axes]]:
-    fig = Figure(figsize=(width_in * ncols, height_in), dpi=150, layout="constrained")
-    axes = [fig.add_subplot(1, ncols, i + 1) for i in range(ncols)]
+def panel(width_in: float = 3.3, height_in: float = 2.4, ncols: int = 1, nrows: int = 1) -> tuple[Figure, list[Axes]]:
+    """A figure of nrows x ncols panels of the given size each; the axes row by row."""
+    fig = Figure(figsize=(width_in * ncols, height_in * nrows), dpi=150, layout="constrained")
+    axes = [fig.add_subplot(nrows, ncols, i + 1) for i in range(nrows * ncols)]
     for ax in axes:
         ax.spines["top"].set_visible(False)
         ax.spines["right"].set_visible(False)
