@@ -5,7 +5,8 @@ them; `DistributedMaster` drives them with the lockstep protocol (cosim.lockstep
 bus into the same run folder the in-process master writes: it logs every channel, takes the frames from EVENTS,
 the motor table from MOTOR, the spike counts from NETWORK_ACTIVITY, the world's own record (trajectory rows with
 its measurements, when each command acted) from the world's acks, and the outcome and the relay's figures from
-the nodes' STOP reports.
+the nodes' STOP reports. It follows the sequence numbers of the five data channels and watches the relay's links
+from both ends, so lost, duplicated, reordered, foreign and delayed packets are in the summary (lcm_channels).
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from cosim.lockstep import Coordinator, NodeFailure
 from cosim.master import METADATA_PERIOD_US, RASTER_POPULATIONS, Master, RunResult, Timing, _finite, _metadata
 from cosim.nodes import runconfig
 from cosim.recorder import LOG_FILE, TRAJECTORY_COLUMNS, Recorder
+from cosim.relay import LinkWatch
 from cosim.rundir import RunFolder
 
 BRAIN_NODES = ("python", "c")  # the SNN host of the brain node: Python (FMU / ctypes core) or the C program
@@ -183,6 +185,11 @@ FREE_LEAD_S = 0.3  # real-time mode: simulated time 0 is this far in the future 
 # what every node publishes without gaps (the relay's outputs may have gaps: its loss)
 LOSSLESS_CHANNELS = (channels.EVENTS, channels.MOTOR, channels.NETWORK_ACTIVITY)
 LATENCY_CHANNELS = (channels.EVENTS, channels.EVENTS_DELAYED, channels.MOTOR, channels.MOTOR_DELAYED)
+# the data channels whose sequence the master follows (summary lcm_channels); the relayed ones with their source
+WATCHED_CHANNELS = (*LOSSLESS_CHANNELS, channels.EVENTS_DELAYED, channels.MOTOR_DELAYED)
+# the first sequence number of each (the master subscribes before the run starts): the camera's first image is its
+# reference, so its first packet is seq 1; the brain's read-out at START is MOTOR seq 0
+FIRST_SEQ = {channels.EVENTS: 1, channels.MOTOR: 0, channels.NETWORK_ACTIVITY: 0}
 
 
 class Latency:
@@ -267,15 +274,37 @@ class DistributedMaster(Master):
         self._world_reached, self._world_done = 0, False
         self.recorder: Recorder | None = None
         self.latency = Latency() if options.realtime_factor is not None else None
+        # a delay spike: a packet a camera frame or more behind its link's configured delay and jitter scale
+        period = config.world.camera.period_us
+        self.links = {channels.EVENTS_DELAYED: LinkWatch(config.relay.sensor.delay_us + config.relay.sensor.jitter_us
+                                                         + period),
+                      channels.MOTOR_DELAYED: LinkWatch(config.relay.motor.delay_us + config.relay.motor.jitter_us
+                                                        + period)}
 
     # -- recording from the bus -----------------------------------------------------------------------------
     def _record(self, populations: tuple[str, ...]) -> None:
         camera = self.config.world.camera
         self.recorder = rec = Recorder(self.bus, self.folder.file(LOG_FILE), populations, camera.width,
                                        camera.height)
-        self.bus.subscribe(channels.EVENTS, EventPacket, lambda _c, packet: rec.frame(packet))  # the frame's fields
-        self.bus.subscribe(channels.MOTOR, gapfinder.motor_command_t, lambda _c, m: rec.motor_computed(m))
-        self.bus.subscribe(channels.NETWORK_ACTIVITY, gapfinder.network_activity_t, self._on_activity)
+        sensor, motor = self.links[channels.EVENTS_DELAYED], self.links[channels.MOTOR_DELAYED]
+
+        def on_events(_channel: str, packet: EventPacket) -> None:
+            rec.frame(packet)  # the frame's fields
+            sensor.sent(packet.seq, packet.utime)
+
+        def on_motor(_channel: str, msg: gapfinder.motor_command_t) -> None:
+            rec.motor_computed(msg)
+            motor.sent(msg.seq, msg.utime)
+
+        bus, first = self.bus, FIRST_SEQ
+        bus.subscribe(channels.EVENTS, EventPacket, on_events, first_seq=first[channels.EVENTS])
+        bus.subscribe(channels.MOTOR, gapfinder.motor_command_t, on_motor, first_seq=first[channels.MOTOR])
+        bus.subscribe(channels.NETWORK_ACTIVITY, gapfinder.network_activity_t, self._on_activity,
+                      first_seq=first[channels.NETWORK_ACTIVITY])
+        bus.subscribe(channels.EVENTS_DELAYED, EventPacket, lambda _c, p: sensor.arrived(p.seq, p.utime),
+                      source=channels.EVENTS, first_seq=first[channels.EVENTS])
+        bus.subscribe(channels.MOTOR_DELAYED, gapfinder.motor_command_t, lambda _c, m: motor.arrived(m.seq, m.utime),
+                      source=channels.MOTOR, first_seq=first[channels.MOTOR])
 
     def _on_world_ack(self, msg: gapfinder.step_ack_t) -> None:
         """The world's own record of what it did, in order: trajectory rows and when commands acted."""
@@ -340,8 +369,11 @@ class DistributedMaster(Master):
             reports = self._stop()
             if self.latency is None:
                 self._check_lossless(reports)
-        except BaseException:
+        except BaseException as err:
             self.coordinator.publish(lockstep.STOP)  # nodes that are still there leave the run (cosim nodes)
+            seen = self._faults_seen()
+            if isinstance(err, NodeFailure) and seen:  # what the bus saw may be why: the run folder says it too
+                raise NodeFailure(err.node, f"{err} (the master's bus saw {seen})") from None
             raise
         finally:
             if self.recorder:
@@ -365,6 +397,7 @@ class DistributedMaster(Master):
         summary = self._summary(timing)
         summary.update({"mode": "distributed" if self.latency is None else "realtime", "brain_node": self.brain_host,
                         "lcm_url": self.bus.url, "lcm_seq_gaps": self._seq_gaps(),
+                        "lcm_channels": self._channel_figures(),
                         # packets a node could not decode and dropped, per node and channel
                         "malformed": {node: r["malformed"] for node, r in reports.items() if r.get("malformed")}})
         if self.latency is not None:
@@ -406,16 +439,41 @@ class DistributedMaster(Master):
         self.free_wall_s = time.time() - w0
 
     def _seq_gaps(self) -> dict[str, int]:
-        return {channel: s.lost for channel, s in self.bus.stats.items() if s.lost}
+        """Messages the master missed of the channels every node sends without gaps."""
+        return {c: s.lost for c, s in self.bus.stats.items() if s.lost and c in LOSSLESS_CHANNELS}
+
+    def _channel_figures(self) -> dict[str, dict]:
+        """Per data channel what arrived how; for the relay's outputs also the delay the line added."""
+        out = {}
+        for channel in WATCHED_CHANNELS:
+            stats = self.bus.stats.get(channel)
+            if stats is not None:
+                link = self.links.get(channel)
+                out[channel] = {**stats.figures(), **(link.figures() if link else {})}
+        return out
+
+    def _faults_seen(self) -> str:
+        """The faults the bus has seen so far as text ('EVENTS_DELAYED: 3 foreign, ...'); empty if none."""
+        parts = []
+        for channel, figures in self._channel_figures().items():
+            found = [f"{figures[k]} {k}" for k in ("lost", "duplicates", "reordered", "foreign") if figures[k]]
+            if found:
+                parts.append(f"{channel}: {', '.join(found)}")
+        return "; ".join(parts)
 
     def _check_lossless(self, reports: dict[str, dict]) -> None:
         """Lockstep promises the in-process result: a message the bus lost on a channel without relay loss (here or
-        at the relay's input) breaks that promise, so the run fails instead of looking right."""
-        lost = {f"master {c}": n for c, n in self._seq_gaps().items() if c in LOSSLESS_CHANNELS}
+        at the relay's input) breaks that promise, and so does a packet of another process on the bus (the run's
+        group is shared: what a node took of it cannot be told), so the run fails instead of looking right."""
+        lost = {f"master {c}": n for c, n in self._seq_gaps().items()}
         lost.update({f"relay {c}": n for c, n in reports["relay"].get("lost", {}).items() if c in LOSSLESS_CHANNELS})
-        if lost:
-            raise RuntimeError("the LCM bus lost messages of the lockstep run: "
-                               + ", ".join(f"{where} {n}" for where, n in lost.items()))
+        foreign = {f"master {c}": s.foreign for c, s in self.bus.stats.items() if s.foreign}
+        foreign.update({f"{node} {c}": n for node, r in reports.items() for c, n in r.get("foreign", {}).items()})
+        problems = [f"{what}: " + ", ".join(f"{where} {n}" for where, n in found.items())
+                    for what, found in (("the LCM bus lost messages of the lockstep run", lost),
+                                        ("packets of another process reached the lockstep run", foreign)) if found]
+        if problems:
+            raise RuntimeError("; ".join(problems))
 
 
 def run(config: RunConfig, folder: RunFolder, options: NodeOptions | None = None,

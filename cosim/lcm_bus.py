@@ -3,7 +3,13 @@
 `Bus.subscribe(channel, message_type, handler)` decodes every packet of the channel with the validated codec.
 A malformed packet (truncated, another type's fingerprint, counts that disagree with the payload) is counted
 per channel, logged once per channel with the channel name, and dropped; the bus keeps receiving. For types with
-a `seq` field, jumps in the sequence are counted, because one lost packet breaks a deterministic run.
+a `seq` field the sequence is followed (ChannelStats): a lost packet breaks a deterministic run, a duplicated or
+foreign one is counted and dropped, a late one (reordered) is counted and delivered.
+
+Every subscription of a bus made here queues up to QUEUE_CAPACITY messages. LCM's udpm provider reads the socket
+in a thread of its own (C, no Python lock), so the kernel's receive buffer does not overflow while Python is busy,
+but it drops a message when the subscription's queue is full, and LCM's default queue is 30 messages: 0.15 s of a
+5 ms step on a process starved of CPU.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ import logging
 import os
 import select
 import time
+from bisect import bisect_right
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -25,6 +32,11 @@ from cosim.errors import UserError
 # of event packets (the kernel's rmem_max must allow it; 4 MiB here).
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 URL_ENV = "LCM_DEFAULT_URL"
+# messages one subscription holds until the process handles them: 10 s at one message per 5 ms step (the time after
+# which a node leaves a silent run), at most ~40 MB of the largest event packets
+QUEUE_CAPACITY = 2000
+# a sequence number this far beyond the highest one seen is not the sender's (a foreign process), not a gap
+SEQ_WINDOW = 100_000
 
 log = logging.getLogger("cosim.lcm")
 
@@ -39,11 +51,20 @@ def add_url_argument(parser: argparse.ArgumentParser) -> None:
                         help=f"LCM URL (default: ${URL_ENV} or {DEFAULT_URL})")
 
 
+class _LCM(lcm.LCM):
+    """lcm.LCM whose subscriptions queue QUEUE_CAPACITY messages instead of LCM's 30."""
+
+    def subscribe(self, channel: str, handler: Callable[[str, bytes], None]) -> lcm.LCMSubscription:
+        subscription = super().subscribe(channel, handler)
+        subscription.set_queue_capacity(QUEUE_CAPACITY)
+        return subscription
+
+
 def open_lcm(url: str | None = None) -> lcm.LCM:
     """An lcm.LCM on the resolved URL, with an error that says what to do when the provider cannot start."""
     url = resolve_url(url)
     try:
-        return lcm.LCM(url)
+        return _LCM(url)
     except (RuntimeError, OSError) as err:
         hint = (" (udpm needs a multicast route: run inside `python -m cosim.netns`, or add one with "
                 "`ip route add 224.0.0.0/4 dev lo`)") if url.startswith("udpm") else ""
@@ -52,24 +73,67 @@ def open_lcm(url: str | None = None) -> lcm.LCM:
 
 @dataclass
 class ChannelStats:
-    """What one subscription has seen. `lost` counts missing sequence numbers; `seq_gaps` counts jumps."""
+    """What one subscription has seen of its channel; for messages with a sequence number, what arrived how.
+
+    received: packets decoded (all of them, duplicates and foreign ones too); last_seq: the highest sequence number
+    delivered; lost: numbers below it that have not arrived (a late arrival takes its number back out); seq_gaps:
+    forward jumps; reordered: arrivals below the highest number that fill a gap (delivered); duplicates: numbers
+    delivered before (dropped); foreign: numbers the sender cannot have sent (dropped): beyond what `source` has
+    sent (a relayed channel: its messages are the source channel's), or more than SEQ_WINDOW beyond the highest.
+    """
 
     received: int = 0
     malformed: int = 0
     seq_gaps: int = 0
     lost: int = 0
+    duplicates: int = 0
+    reordered: int = 0
+    foreign: int = 0
     last_seq: int | None = None
+    source: ChannelStats | None = field(default=None, repr=False)
     malformed_by_kind: dict[str, int] = field(default_factory=dict)
+    _holes: list[list[int]] = field(default_factory=list, repr=False)  # [first, end) of the missing numbers, ascending
 
     def note_malformed(self, kind: str) -> None:
         self.malformed += 1
         self.malformed_by_kind[kind] = self.malformed_by_kind.get(kind, 0) + 1
 
-    def note_seq(self, seq: int) -> None:
-        if self.last_seq is not None and seq != self.last_seq + 1:
-            self.seq_gaps += 1
-            self.lost += max(0, seq - self.last_seq - 1)
-        self.last_seq = seq
+    def note_seq(self, seq: int) -> bool:
+        """Follow one arrival; True if it is to be delivered (new or late), False if dropped (duplicate, foreign)."""
+        source, last = self.source, self.last_seq
+        if (source is not None and (source.last_seq is None or seq > source.last_seq)) or \
+                (last is not None and seq - last > SEQ_WINDOW):
+            self.foreign += 1
+            return False
+        if last is None or seq > last:
+            if last is not None and seq > last + 1:
+                self._holes.append([last + 1, seq])
+                self.seq_gaps += 1
+                self.lost += seq - last - 1
+            self.last_seq = seq
+            return True
+        holes = self._holes
+        i = bisect_right(holes, seq, key=lambda hole: hole[0]) - 1
+        if i < 0 or seq >= holes[i][1]:
+            self.duplicates += 1
+            return False
+        first, end = holes[i]
+        if end - first == 1:
+            del holes[i]
+        elif seq == first:
+            holes[i][0] = seq + 1
+        elif seq == end - 1:
+            holes[i][1] = seq
+        else:
+            holes[i][1] = seq
+            holes.insert(i + 1, [seq + 1, end])
+        self.lost -= 1
+        self.reordered += 1
+        return True
+
+    def figures(self) -> dict[str, int]:
+        return {"received": self.received, "duplicates": self.duplicates, "reordered": self.reordered,
+                "lost": self.lost, "foreign": self.foreign, "malformed": self.malformed}
 
 
 Handler = Callable[[str, Any], None]
@@ -84,10 +148,16 @@ class Bus:
         self.stats: dict[str, ChannelStats] = {}
         self._subscriptions: list[lcm.LCMSubscription] = []
 
-    def subscribe(self, channel: str, message_type: type, handler: Handler) -> ChannelStats:
-        """Deliver decoded `message_type` messages of `channel` (exact name) to handler(channel, message)."""
+    def subscribe(self, channel: str, message_type: type, handler: Handler, source: str | None = None,
+                  first_seq: int | None = None) -> ChannelStats:
+        """Deliver decoded `message_type` messages of `channel` (exact name) to handler(channel, message).
+        source: the channel whose messages this one relays (subscribed to first): a sequence number it has not
+        sent is foreign. first_seq: the sender's first sequence number, for a subscription made before the sender
+        starts (missing first packets are lost); None: whatever arrives first."""
         decode = lcm_codec.decoder_for(message_type)
-        stats = self.stats.setdefault(channel, ChannelStats())
+        stats = self.stats.setdefault(channel, ChannelStats(last_seq=None if first_seq is None else first_seq - 1))
+        if source is not None:
+            stats.source = self.stats[source]
         has_seq = message_type is lcm_codec.EventPacket or "seq" in getattr(message_type, "__slots__", ())
 
         def on_packet(received_channel: str, data: bytes) -> None:
@@ -100,8 +170,8 @@ class Bus:
                 stats.note_malformed(err.kind)
                 return
             stats.received += 1
-            if has_seq:
-                stats.note_seq(msg.seq)
+            if has_seq and not stats.note_seq(msg.seq):
+                return
             handler(received_channel, msg)
 
         # LCM anchors the channel expression (^...$), so "EVENTS" does not also catch "EVENTS_DELAYED".

@@ -12,7 +12,8 @@ earlier one (start > nominal) is counted as late. Loss and jitter draw from thei
 per message, so switching one on never changes what the other does to any message.
 
 `RelayNode` puts the two links on an LCM bus: EVENTS -> EVENTS_DELAYED and MOTOR -> MOTOR_DELAYED, with the
-release time written into the message's utime.
+release time written into the message's utime. `LinkWatch` is a receiver's view of a link from both ends: the
+delay the line added to each packet, as the master reports it.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ from cosim.lcm_codec import EventPacket
 
 _SENSOR_STREAM, _MOTOR_STREAM = 0, 1
 _LOSS_STREAM, _JITTER_STREAM = 0, 1
+WATCH_WINDOW = 1000  # LinkWatch: a packet this many sequence numbers behind the newest arrival is not expected
 
 
 @dataclass
@@ -151,3 +153,41 @@ class RelayNode:
                 self.bus.publish(channel, message)
                 sent += 1
         return sent
+
+
+class LinkWatch:
+    """A link seen from both ends (the master subscribes to its input and output channels): the delay the line
+    added to each packet (utime on the output - utime on the input, matched by sequence number), its largest and
+    mean value, and the delay spikes: packets delayed more than `spike_us`.
+
+    `sent` for every packet on the input channel, `arrived` for every first delivery on the output (the bus drops
+    duplicates). Packets the line lost are forgotten once WATCH_WINDOW newer ones have arrived."""
+
+    def __init__(self, spike_us: int) -> None:
+        self.spike_us = spike_us
+        self.arrived_count = 0
+        self.added_us_max = 0
+        self.added_us_total = 0
+        self.spikes = 0
+        self._on_line: dict[int, int] = {}  # seq -> utime on the input, oldest first
+
+    def sent(self, seq: int, utime_us: int) -> None:
+        self._on_line[seq] = utime_us
+
+    def arrived(self, seq: int, utime_us: int) -> None:
+        on_line = self._on_line
+        sent = on_line.pop(seq, None)
+        while on_line and (oldest := next(iter(on_line))) < seq - WATCH_WINDOW:
+            del on_line[oldest]
+        if sent is None:
+            return
+        added = utime_us - sent
+        self.arrived_count += 1
+        self.added_us_total += added
+        self.added_us_max = max(self.added_us_max, added)
+        self.spikes += added > self.spike_us
+
+    def figures(self) -> dict[str, int | float]:
+        return {"added_us_max": self.added_us_max,
+                "added_us_mean": self.added_us_total / self.arrived_count if self.arrived_count else 0.0,
+                "delay_spikes": self.spikes, "delay_spike_threshold_us": self.spike_us}

@@ -60,9 +60,10 @@ def test_malformed_event_packets_are_counted_and_change_nothing(tmp_path, loopba
 
 
 def test_a_foreign_frame_on_the_bus_fails_the_lockstep_run_instead_of_changing_it(tmp_path, loopback_netns):
-    # another world's frame on the same group: in sequence terms a jump, far in the future for this run
+    # another world's frame on the same group, its sequence number far beyond this world's: the master and the
+    # relay count it as foreign and drop it, and the run fails (what else reached the nodes cannot be told)
     foreign = [(channels.EVENTS, encode_event_packet(EventPacket(utime=10**9, seq=10**6)))]
-    with pytest.raises(RuntimeError, match=r"the LCM bus lost messages of the lockstep run: master EVENTS \d+, "
-                                           r"relay EVENTS \d+"):
+    with pytest.raises(RuntimeError, match=r"^packets of another process reached the lockstep run: master EVENTS 1, "
+                                           r"relay EVENTS 1$"):
         _run_injecting(tmp_path, config(brain="c", duration_s=1.0), "c", foreign)
-    assert (tmp_path / "remote" / "FAILED").read_text().startswith("RuntimeError: the LCM bus lost messages")
+    assert (tmp_path / "remote" / "FAILED").read_text().startswith("RuntimeError: packets of another process")

@@ -73,7 +73,8 @@ def serve_run(node: str, build: Build, config: RunConfig, url: str | None, run_i
 
             def report() -> dict:  # the role's figures, the packets the bus dropped and the gaps it saw
                 return {**role.report(), "malformed": {c: s.malformed for c, s in bus.stats.items() if s.malformed},
-                        "lost": {c: s.lost for c, s in bus.stats.items() if s.lost}}
+                        "lost": {c: s.lost for c, s in bus.stats.items() if s.lost},
+                        "foreign": {c: s.foreign for c, s in bus.stats.items() if s.foreign}}
 
             participant = Participant(bus, run_id, node, role.parts, info, report, idle_timeout_s,
                                       tick=role.tick, t_end_us=config.steps * config.step_us,
