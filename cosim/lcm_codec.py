@@ -5,6 +5,8 @@ Two paths:
   `decode_event_packet`; the bytes are identical to those of the lcm-gen class `gapfinder.event_packet_t`;
 - every type, including the event packet, can go through `decode(lcm_type, data)`: the layout is checked against
   the generated class's field table first, then the generated decoder runs on bytes known to be well formed.
+`encode` writes the generated classes with their own encoder, except network_activity_t (one per step, with
+arrays): numpy writes its arrays, which may be numpy arrays or sequences, into the same bytes.
 
 Malformed input never escapes as a struct.error, IndexError or MemoryError: it raises one of the DecodeError
 subclasses below, whose message names the type, the field and the sizes involved.
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
@@ -172,6 +175,14 @@ def encode(msg: Any) -> bytes:
     """Bytes of an EventPacket or of a generated-class instance, with counts checked against array lengths."""
     if isinstance(msg, EventPacket):
         return encode_event_packet(msg)
+    if type(msg) is gapfinder.network_activity_t:
+        data = _activity_bytes(msg)
+        if data is not None:
+            return data
+    return _encode_generated(msg)
+
+
+def _encode_generated(msg: Any) -> bytes:
     if type(msg) not in _FIELDS:
         raise EncodeError(f"{type(msg).__name__} is not a type of the gapfinder contract")
     _check_counts(msg)
@@ -185,7 +196,8 @@ def _field_that_fails(msg: Any) -> str | None:
     """Which field of a generated-class instance cannot be packed, and its value."""
     for f in _FIELDS[type(msg)]:
         value = getattr(msg, f.name)
-        for item in ([value] if f.dimension is None else list(value)):
+        items = [value] if f.dimension is None else value.tolist() if isinstance(value, np.ndarray) else list(value)
+        for item in items:
             try:
                 if f.typename == "string":
                     item.encode("utf-8")
@@ -194,6 +206,50 @@ def _field_that_fails(msg: Any) -> str | None:
             except (struct.error, UnicodeEncodeError, TypeError, AttributeError):
                 return f"{type(msg).__name__}.{f.name} cannot be encoded as {f.typename} (got {item!r})"
     return None
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# network_activity_t with numpy: the bytes of its lcm-gen encoder.
+
+_ACTIVITY_FINGERPRINT = gapfinder.network_activity_t._get_packed_fingerprint()
+_ACTIVITY_HEADER = struct.Struct(">8sqqqh")  # fingerprint, utime_start, utime_end, seq, num_populations
+_INT32 = struct.Struct(">i")
+_WIRE_INT32 = np.dtype(">i4")
+_ACTIVITY_SPIKES = (("spike_population", np.dtype(">i2")), ("spike_neuron", _WIRE_INT32),
+                    ("spike_dt_us", _WIRE_INT32))
+
+
+@lru_cache(maxsize=64)
+def _strings(names: tuple[str, ...]) -> bytes:
+    """An LCM string array: per string its length with the NUL, the UTF-8 bytes, the NUL."""
+    return b"".join(struct.pack(">I", len(raw) + 1) + raw + b"\0" for raw in (name.encode("utf-8") for name in names))
+
+
+def _holds(values: np.ndarray, wire: np.dtype) -> bool:
+    """The integers (or booleans) of `values` fit the wire type (an empty array fits any)."""
+    if not values.size or np.can_cast(values.dtype, wire):
+        return True
+    if values.dtype.kind not in "iu":
+        return False
+    info = np.iinfo(wire)
+    return bool(np.minimum.reduce(values) >= info.min and np.maximum.reduce(values) <= info.max)
+
+
+def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
+    """The message's bytes, or None when a field needs the generated encoder's checks (which name it)."""
+    try:
+        n, m = msg.num_populations, msg.num_spikes
+        names = tuple(msg.population)
+        counts = np.asarray(msg.spike_count)
+        spikes = [np.asarray(getattr(msg, name)) for name, _ in _ACTIVITY_SPIKES]
+        if (len(names) != n or counts.shape != (n,) or not _holds(counts, _WIRE_INT32)
+                or any(a.shape != (m,) or not _holds(a, wire) for a, (_, wire) in zip(spikes, _ACTIVITY_SPIKES))):
+            return None
+        head = _ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n)
+        return b"".join([head, _strings(names), counts.astype(_WIRE_INT32).tobytes(), _INT32.pack(m)]
+                        + [a.astype(wire).tobytes() for a, (_, wire) in zip(spikes, _ACTIVITY_SPIKES)])
+    except (struct.error, TypeError, ValueError, AttributeError):
+        return None
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -239,7 +295,10 @@ def packet_bytes(count: int) -> int:
 
 
 def _wire_array(packet: EventPacket, name: str, dtype: type, count: int) -> np.ndarray:
-    values = np.asarray(getattr(packet, name))
+    values = getattr(packet, name)
+    if type(values) is np.ndarray and values.dtype.type is dtype and values.shape == (count,):
+        return values  # the packet's own type: nothing to check
+    values = np.asarray(values)
     if values.ndim != 1 or len(values) != count:
         raise EncodeError(f"event_packet_t.{name} has shape {values.shape}, expected ({count},) like x")
     if values.dtype != dtype:

@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import struct
 import time
-import weakref
 from collections import deque
 from dataclasses import dataclass
 from typing import Callable
@@ -47,6 +46,8 @@ METADATA_PERIOD_US = 1_000_000
 # event_packet_t on the wire: the 8-byte fingerprint, then its first field, utime (int64, big-endian)
 _UTIME = struct.Struct(">q")
 _UTIME_AT = 8
+# event packets remembered for a re-send: 1.28 s of camera frames, more than the relay's longest delay
+RESENT_PACKETS = 256
 
 
 class CountingBus(Bus):
@@ -65,8 +66,8 @@ class CountingBus(Bus):
         self.memq = self.url.startswith("memq://")
         self._sent: deque[tuple[str, bytes, object]] = deque()  # published on memq, not yet back
         self._back: object | None = None  # the published message whose packet is being dispatched
-        # event packets this bus has sent, with what they were sent as (gone with the packet)
-        self._packets: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+        # the last RESENT_PACKETS event packets this bus has sent: id -> (packet, bytes, header, arrays)
+        self._packets: dict[int, tuple] = {}
         if self.memq:  # LCM calls handlers in the order of subscription: this one sees every packet first
             self._subscriptions.append(self.lcm.subscribe(".*", self._on_any))
 
@@ -82,16 +83,19 @@ class CountingBus(Bus):
         sent with, with the new utime written in; anything else is encoded anew."""
         header = (packet.seq, packet.sensor_id, packet.width, packet.height, packet.dropped)
         arrays = (packet.x, packet.y, packet.polarity, packet.dt_us)
-        sent = self._packets.get(packet)
+        packets = self._packets
+        sent = packets.pop(id(packet), None)  # the entry holds the packet, so its id is not reused meanwhile
         data = None
-        if sent is not None and sent[1] == header and all(a is b for a, b in zip(sent[2], arrays)):
+        if sent is not None and sent[2] == header and all(a is b for a, b in zip(sent[3], arrays)):
             try:
-                data = b"".join((sent[0][:_UTIME_AT], _UTIME.pack(packet.utime), sent[0][_UTIME_AT + _UTIME.size:]))
+                data = b"".join((sent[1][:_UTIME_AT], _UTIME.pack(packet.utime), sent[1][_UTIME_AT + _UTIME.size:]))
             except struct.error:
                 pass  # out of range: the codec names the field
         if data is None:
             data = lcm_codec.encode(packet)
-        self._packets[packet] = (data, header, arrays)
+        packets[id(packet)] = (packet, data, header, arrays)
+        if len(packets) > RESENT_PACKETS:  # the oldest (lost at the relay, or never sent again) goes
+            del packets[next(iter(packets))]
         return data
 
     def _on_any(self, channel: str, data: bytes) -> None:
@@ -305,7 +309,7 @@ class Master:
             "packets_late": relay["sensor"]["late"] + relay["motor"]["late"],
             "relay": relay,
             "motor_commands": len(rec.motor),
-            "spikes": {p: int(sum(row[2 + i] for row in rec.spike_rows)) for i, p in enumerate(rec.populations)},
+            "spikes": rec.spike_totals(),
             "spikes_unlisted": getattr(self.brain, "spikes_lost", 0),  # FMI 3.0: beyond its spike list (raster)
             "wall_s": timing.wall_s,
             "real_time_factor": timing.rtf,
@@ -323,13 +327,11 @@ class Master:
         x, y = rec.trajectory_array("x"), rec.trajectory_array("y")
         title = (f"{self.config.world.environment}, {self.world.layout.obstacle_count} obstacles, seed "
                  f"{self.config.world.seed}: {summary['outcome']} after {summary['time_s']:.2f} s")
-        plots.trajectory(folder.file("trajectory.png"), self.world.layout, x, y, rec.trajectory[-1][3],
+        plots.trajectory(folder.file("trajectory.png"), self.world.layout, x, y, rec.last_sample[3],
                          summary["outcome"], title)
-        counts = np.array([row[2:] for row in rec.spike_rows], dtype=np.int64).reshape(len(rec.spike_rows), -1)
-        steps_t = np.array([row[1] for row in rec.spike_rows], dtype=np.int64)
+        steps_t, counts = rec.spike_steps()
         plots.spike_raster(folder.file("spike_raster.png"), rec.populations, getattr(self.brain, "sizes", None),
-                           rec.spike_record.arrays() if rec.spike_record.t_us else None, steps_t, counts,
-                           RASTER_POPULATIONS)
+                           rec.spike_record(), steps_t, counts, RASTER_POPULATIONS)
         plots.event_heatmap(folder.file("event_heatmap.png"), rec.event_map,
                             f"{rec.events} camera events ({rec.dropped} dropped by the per-frame cap)")
 

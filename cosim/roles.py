@@ -222,12 +222,11 @@ class BrainNode(_Busy):
         self._activity_seq += 1
         msg.num_populations = len(self._population_names)
         msg.population = self._population_names
-        msg.spike_count = counts.tolist()
+        msg.spike_count = counts  # numpy arrays: lcm_codec writes them without a list per field
         if spikes is None:
             msg.num_spikes, msg.spike_population, msg.spike_neuron, msg.spike_dt_us = 0, [], [], []
         else:
             msg.num_spikes = len(spikes.t_us)
-            msg.spike_population = spikes.population.tolist()
-            msg.spike_neuron = spikes.neuron.tolist()
-            msg.spike_dt_us = (spikes.t_us - t0).tolist()
+            msg.spike_population, msg.spike_neuron = spikes.population, spikes.neuron
+            msg.spike_dt_us = spikes.t_us - t0
         self.bus.publish(channels.NETWORK_ACTIVITY, msg)

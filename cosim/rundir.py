@@ -4,6 +4,8 @@ Everything is written into a hidden sibling `.NAME.XXXX.partial`; `finish` write
 the folder into place in one step. A run that raises is renamed into place too, with a FAILED file that says why
 and no summary.json; a bad input found before anything was written (UserError) leaves nothing; a process killed
 mid-run leaves only the hidden partial folder. So: summary.json present = finished, FAILED present = failed, nothing at the path = never finished.
+Scratch files (`scratch_path`: what a run spools while it goes) live in the partial folder too; finishing or
+failing the folder removes them, so a folder in place holds results only.
 """
 
 from __future__ import annotations
@@ -15,12 +17,13 @@ import tempfile
 import time
 from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import Any, Iterable
 
 from cosim.errors import UserError
 
 SUMMARY = "summary.json"
 FAILED = "FAILED"
+SCRATCH_SUFFIX = ".spool"
 
 
 def default_path(label: str, root: Path = Path("runs")) -> Path:
@@ -40,13 +43,21 @@ def _umask() -> int:
     return mask
 
 
-def write_atomic(path: Path, data: bytes | str) -> None:
-    """Write a file through a temporary file in the same folder and os.replace."""
-    raw = data.encode() if isinstance(data, str) else data
+def scratch_path(folder: Path, name: str) -> Path:
+    """A working file of a run in its (partial) folder, removed when the folder is finished or failed."""
+    return Path(folder) / f".{name}{SCRATCH_SUFFIX}"
+
+
+def write_atomic(path: Path, data: bytes | str | Iterable[str]) -> None:
+    """Write a file through a temporary file in the same folder and os.replace; `data` may be the text in
+    pieces (an iterable of str, written as they come)."""
+    if isinstance(data, (bytes, str)):
+        data = [data]
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as out:
-            out.write(raw)
+            for piece in data:
+                out.write(piece.encode() if isinstance(piece, str) else piece)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; results are ordinary files
         os.replace(tmp, path)
     except BaseException:
@@ -77,7 +88,8 @@ class RunFolder:
     def file(self, name: str) -> Path:
         return self.path / name
 
-    def write_text(self, name: str, text: str) -> Path:
+    def write_text(self, name: str, text: str | Iterable[str]) -> Path:
+        """Write a file atomically; `text` may come in pieces (an iterable of str)."""
         write_atomic(self.file(name), text)
         return self.file(name)
 
@@ -85,6 +97,8 @@ class RunFolder:
         return self.write_text(name, to_json(obj))
 
     def _move_into_place(self) -> Path:
+        for scratch in self.path.glob(f".*{SCRATCH_SUFFIX}"):
+            scratch.unlink()
         if self.final.exists():
             raise UserError(f"--out {self.final} appeared while the run was going; the run stays in {self.path}")
         os.rename(self.path, self.final)
