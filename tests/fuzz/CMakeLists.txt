@@ -7,7 +7,8 @@ if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "GF_FUZZ needs clang (libFuzzer): configure with CC=clang")
 endif()
 
-set(GF_FUZZ_FLAGS -g -O1 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
+set(GF_FUZZ_FLAGS -g -O2 -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+    -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignore.txt)
 set(GF_FUZZ_FMU_SOURCES ${CMAKE_SOURCE_DIR}/fmu/src/gf_fmu_instance.c ${CMAKE_SOURCE_DIR}/fmu/src/gf_fmu_variables.c)
 set(GF_FUZZ_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/fmu/src ${CMAKE_BINARY_DIR}/fmu/generated
     ${GF_FMI_INCLUDE_DIR} ${GF_SNN_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/controller_c/src)
@@ -21,13 +22,29 @@ function(gf_fuzz_target name)
   target_link_libraries(${name} PRIVATE m)
 endfunction()
 
-gf_fuzz_target(fuzz_fmu3_input fuzz_fmu3_input.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi3_functions.c ${GF_FUZZ_FMU_SOURCES}
-               ${GF_SNN_SOURCES})
-gf_fuzz_target(fuzz_fmu2_input fuzz_fmu2_input.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c ${GF_FUZZ_FMU_SOURCES}
-               ${GF_SNN_SOURCES})
-gf_fuzz_target(fuzz_fmu_state fuzz_fmu_state.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi3_functions.c
-               ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c ${GF_FUZZ_FMU_SOURCES} ${GF_SNN_SOURCES})
-gf_fuzz_target(fuzz_snn_config fuzz_snn_config.c ${GF_SNN_SOURCES})
+# The SNN targets build each model once per process (gf_fuzz_model_cache.c: gf_model_create/gf_model_free of the
+# code under test are wrapped at link time).
+function(gf_fuzz_snn_target name)
+  gf_fuzz_target(${name} ${ARGN} gf_fuzz_model_cache.c ${GF_SNN_SOURCES})
+  target_link_options(${name} PRIVATE -Wl,--wrap=gf_model_create,--wrap=gf_model_free)
+endfunction()
+
+# libFuzzer's comparison tracing (trace-cmp) costs a call per comparison. The network's stepping (gf_step.c)
+# compares every neuron at every 0.1 ms step, and the state image walk of gf_data.c every value of a ~0.7 MB image:
+# without tracing there (edge coverage and the sanitizers stay), except the image walk in the state target, which
+# mutates images.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/controller_c/src/gf_step.c PROPERTIES COMPILE_OPTIONS
+  -fno-sanitize-coverage=trace-cmp)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/controller_c/src/gf_data.c PROPERTIES COMPILE_OPTIONS
+  "$<$<NOT:$<STREQUAL:$<TARGET_PROPERTY:NAME>,fuzz_fmu_state>>:-fno-sanitize-coverage=trace-cmp>")
+
+gf_fuzz_snn_target(fuzz_fmu3_input fuzz_fmu3_input.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi3_functions.c
+                   ${GF_FUZZ_FMU_SOURCES})
+gf_fuzz_snn_target(fuzz_fmu2_input fuzz_fmu2_input.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c
+                   ${GF_FUZZ_FMU_SOURCES})
+gf_fuzz_snn_target(fuzz_fmu_state fuzz_fmu_state.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi3_functions.c
+                   ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c ${GF_FUZZ_FMU_SOURCES})
+gf_fuzz_snn_target(fuzz_snn_config fuzz_snn_config.c)
 
 # The LCM decoders: the generated C bindings compiled here with coverage; lcm_coretypes.h hands NULL to memcpy
 # for empty arrays (harmless, but UBSan's nonnull-attribute check would stop there).
