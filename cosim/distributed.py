@@ -12,6 +12,7 @@ from both ends, so lost, duplicated, reordered, foreign and delayed packets are 
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import struct
@@ -19,7 +20,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from array import array
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
@@ -192,6 +193,37 @@ WATCHED_CHANNELS = (*LOSSLESS_CHANNELS, channels.EVENTS_DELAYED, channels.MOTOR_
 FIRST_SEQ = {channels.EVENTS: 1, channels.MOTOR: 0, channels.NETWORK_ACTIVITY: 0}
 
 
+class LatencyHistogram:
+    """Latencies [ms] counted in bins 1 % wide from 1 us to 100 s (and one bin below): a run of any length takes
+    the same memory. Count, mean, min and max are exact, a percentile is its bin's centre (within 0.5 %)."""
+
+    LOW_MS, RATIO = 1e-3, 1.01
+    BINS = 1 + math.ceil(math.log(1e5 / LOW_MS) / math.log(RATIO))
+
+    def __init__(self) -> None:
+        self.counts = np.zeros(self.BINS + 1, np.int64)  # [0]: below LOW_MS (or early), [BINS]: beyond 100 s
+        self.n, self.total, self.low, self.high = 0, 0.0, math.inf, -math.inf
+        self._per_bin = 1.0 / math.log(self.RATIO)
+
+    def add(self, ms: float) -> None:
+        self.n += 1
+        self.total += ms
+        self.low, self.high = min(self.low, ms), max(self.high, ms)
+        i = 0 if ms < self.LOW_MS else min(self.BINS, 1 + int(math.log(ms / self.LOW_MS) * self._per_bin))
+        self.counts[i] += 1
+
+    def percentile(self, q: float) -> float:
+        i = int(np.searchsorted(np.cumsum(self.counts), math.ceil(q / 100 * self.n)))
+        centre = self.LOW_MS * self.RATIO ** (i - 0.5) if i else self.low
+        return min(max(centre, self.low), self.high)
+
+    def figures(self) -> dict[str, float]:
+        if not self.n:
+            return {"messages": 0}
+        return {"messages": self.n, "mean": self.total / self.n, "p50": self.percentile(50),
+                "p99": self.percentile(99), "max": self.high}
+
+
 class Latency:
     """Real-time mode: how much later than its time stamp each message reaches this process [ms of wall time].
 
@@ -201,7 +233,7 @@ class Latency:
     motor_command_t, right after the 8-byte fingerprint."""
 
     def __init__(self) -> None:
-        self.late_ms = {c: array("d") for c in LATENCY_CHANNELS}  # 8 bytes a message
+        self.late_ms = {c: LatencyHistogram() for c in LATENCY_CHANNELS}
 
     def start(self, w0_s: float, w1_s: float, t_end_us: int, bus: Bus) -> None:
         wall_per_us = (w1_s - w0_s) / t_end_us
@@ -209,19 +241,13 @@ class Latency:
         def on_packet(channel: str, data: bytes) -> None:
             if len(data) >= 16:
                 (utime,) = struct.unpack_from(">q", data, 8)
-                self.late_ms[channel].append((time.time() - w0_s - utime * wall_per_us) * 1e3)
+                self.late_ms[channel].add((time.time() - w0_s - utime * wall_per_us) * 1e3)
 
         for channel in LATENCY_CHANNELS:
             bus.lcm.subscribe(channel, on_packet)
 
     def figures(self) -> dict[str, dict[str, float]]:
-        out = {}
-        for channel, values in self.late_ms.items():
-            v = np.frombuffer(values, np.float64)
-            out[channel] = ({"messages": len(v), "mean": float(v.mean()), "p50": float(np.percentile(v, 50)),
-                             "p99": float(np.percentile(v, 99)), "max": float(v.max())} if len(v)
-                            else {"messages": 0})
-        return out
+        return {channel: histogram.figures() for channel, histogram in self.late_ms.items()}
 
 
 @dataclass
@@ -270,7 +296,8 @@ class DistributedMaster(Master):
         self.brain = RemoteBrain(None)
         self.bus = Bus(resolve_url(options.lcm_url))
         self.coordinator = Coordinator(self.bus, self.run_id, watch, on_ack=self._on_world_ack)
-        self._applied: list[tuple[int, int]] = []  # (motor seq, utime it acted), as the world reports them
+        # (motor seq, utime it acted) as the world reports them, until the master has the command's MOTOR
+        self._applied: deque[tuple[int, int]] = deque()
         self._world_reached, self._world_done = 0, False
         self.recorder: Recorder | None = None
         self.latency = Latency() if options.realtime_factor is not None else None
@@ -316,6 +343,15 @@ class DistributedMaster(Master):
         for row in report.get("samples", ()):
             self.recorder.sample(SimpleNamespace(**dict(zip(TRAJECTORY_COLUMNS, row))))
         self._applied.extend(report.get("applied", ()))
+        self._record_applied()
+
+    def _record_applied(self) -> None:
+        """Record when each command acted once the master has its MOTOR (the brain sends them in order)."""
+        motor = self.bus.stats.get(channels.MOTOR)
+        last = -1 if motor is None or motor.last_seq is None else motor.last_seq
+        applied = self._applied
+        while applied and applied[0][0] <= last:
+            self.recorder.motor_applied(*applied.popleft())
 
     def _on_activity(self, _channel: str, msg: gapfinder.network_activity_t) -> None:
         counts = np.array(msg.spike_count, np.int64)
@@ -386,8 +422,9 @@ class DistributedMaster(Master):
         self.world.t_us, self.world.outcome = world["t_us"], world["outcome"]
         self.world.outcome_t_us, self.world.outcome_obstacle_id = world["outcome_t_us"], world["outcome_obstacle_id"]
         self.relay.figures = reports["relay"]["relay"]
-        # after the run: a command's MOTOR may arrive after the world's ack; in real time it may not arrive at all
-        # (a receive buffer that overflowed while this process was starved of CPU), which lcm_seq_gaps counts
+        # after the run: the last commands' MOTOR may have come after the world's ack; a command whose MOTOR never
+        # came (lost, which lcm_seq_gaps counts) has no row to act on
+        self._record_applied()
         for seq, t_us in self._applied:
             if seq in self.recorder.motor:
                 self.recorder.motor_applied(seq, t_us)

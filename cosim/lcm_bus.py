@@ -37,6 +37,9 @@ URL_ENV = "LCM_DEFAULT_URL"
 QUEUE_CAPACITY = 2000
 # a sequence number this far beyond the highest one seen is not the sender's (a foreign process), not a gap
 SEQ_WINDOW = 100_000
+# a relayed packet can reach a process before the packet it relays: two senders, and the kernel does not order
+# them (a preempted softirq delivers one socket's copy late); this far beyond its source (5 s of frames) it is foreign
+SOURCE_LEAD = 1000
 
 log = logging.getLogger("cosim.lcm")
 
@@ -78,8 +81,9 @@ class ChannelStats:
     received: packets decoded (all of them, duplicates and foreign ones too); last_seq: the highest sequence number
     delivered; lost: numbers below it that have not arrived (a late arrival takes its number back out); seq_gaps:
     forward jumps; reordered: arrivals below the highest number that fill a gap (delivered); duplicates: numbers
-    delivered before (dropped); foreign: numbers the sender cannot have sent (dropped): beyond what `source` has
-    sent (a relayed channel: its messages are the source channel's), or more than SEQ_WINDOW beyond the highest.
+    delivered before (dropped); foreign: numbers the sender cannot have sent (dropped): more than SOURCE_LEAD
+    beyond what `source` has sent (a relayed channel: its messages are the source channel's), or more than
+    SEQ_WINDOW beyond the highest.
     """
 
     received: int = 0
@@ -101,7 +105,7 @@ class ChannelStats:
     def note_seq(self, seq: int) -> bool:
         """Follow one arrival; True if it is to be delivered (new or late), False if dropped (duplicate, foreign)."""
         source, last = self.source, self.last_seq
-        if (source is not None and (source.last_seq is None or seq > source.last_seq)) or \
+        if (source is not None and seq - (-1 if source.last_seq is None else source.last_seq) > SOURCE_LEAD) or \
                 (last is not None and seq - last > SEQ_WINDOW):
             self.foreign += 1
             return False
@@ -151,8 +155,8 @@ class Bus:
     def subscribe(self, channel: str, message_type: type, handler: Handler, source: str | None = None,
                   first_seq: int | None = None) -> ChannelStats:
         """Deliver decoded `message_type` messages of `channel` (exact name) to handler(channel, message).
-        source: the channel whose messages this one relays (subscribed to first): a sequence number it has not
-        sent is foreign. first_seq: the sender's first sequence number, for a subscription made before the sender
+        source: the channel whose messages this one relays (subscribed to first): a sequence number far beyond what
+        it has sent is foreign. first_seq: the sender's first sequence number, for a subscription made before the sender
         starts (missing first packets are lost); None: whatever arrives first."""
         decode = lcm_codec.decoder_for(message_type)
         stats = self.stats.setdefault(channel, ChannelStats(last_seq=None if first_seq is None else first_seq - 1))

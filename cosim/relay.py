@@ -161,7 +161,9 @@ class LinkWatch:
     mean value, and the delay spikes: packets delayed more than `spike_us`.
 
     `sent` for every packet on the input channel, `arrived` for every first delivery on the output (the bus drops
-    duplicates). Packets the line lost are forgotten once WATCH_WINDOW newer ones have arrived."""
+    duplicates), in the order they reach this process: an output packet may come before its input packet (two
+    senders, which the kernel does not order), it waits for it. Packets the line lost are forgotten once the
+    arrivals are WATCH_WINDOW sequence numbers past them."""
 
     def __init__(self, spike_us: int) -> None:
         self.spike_us = spike_us
@@ -169,25 +171,40 @@ class LinkWatch:
         self.added_us_max = 0
         self.added_us_total = 0
         self.spikes = 0
+        self._newest_sent = -1
         self._on_line: dict[int, int] = {}  # seq -> utime on the input, oldest first
+        self._early: dict[int, int] = {}  # seq -> utime on the output, for packets whose input is still to come
 
     def sent(self, seq: int, utime_us: int) -> None:
-        self._on_line[seq] = utime_us
+        self._newest_sent = max(self._newest_sent, seq)
+        early = self._early.pop(seq, None)
+        _forget(self._early, seq)
+        if early is None:
+            self._on_line[seq] = utime_us
+        else:
+            self._measure(early - utime_us)
 
     def arrived(self, seq: int, utime_us: int) -> None:
-        on_line = self._on_line
-        sent = on_line.pop(seq, None)
-        while on_line and (oldest := next(iter(on_line))) < seq - WATCH_WINDOW:
-            del on_line[oldest]
-        if sent is None:
-            return
-        added = utime_us - sent
+        sent = self._on_line.pop(seq, None)
+        _forget(self._on_line, seq)
+        if sent is not None:
+            self._measure(utime_us - sent)
+        elif seq > self._newest_sent:
+            self._early[seq] = utime_us
+
+    def _measure(self, added_us: int) -> None:
         self.arrived_count += 1
-        self.added_us_total += added
-        self.added_us_max = max(self.added_us_max, added)
-        self.spikes += added > self.spike_us
+        self.added_us_total += added_us
+        self.added_us_max = max(self.added_us_max, added_us)
+        self.spikes += added_us > self.spike_us
 
     def figures(self) -> dict[str, int | float]:
         return {"added_us_max": self.added_us_max,
                 "added_us_mean": self.added_us_total / self.arrived_count if self.arrived_count else 0.0,
                 "delay_spikes": self.spikes, "delay_spike_threshold_us": self.spike_us}
+
+
+def _forget(pending: dict[int, int], newest: int) -> None:
+    """Drop the entries (oldest first) more than WATCH_WINDOW sequence numbers before `newest`."""
+    while pending and (oldest := next(iter(pending))) < newest - WATCH_WINDOW:
+        del pending[oldest]

@@ -47,9 +47,11 @@ def test_foreign_numbers_are_counted_and_dropped():
     source = ChannelStats()
     relayed = ChannelStats(source=source)
     assert _follow(source, [0, 1, 2]) == [0, 1, 2]
-    # the relayed channel carries the source's packets: a number the source has not sent is another process's
-    assert _follow(relayed, [0, 3, 1, 900_000, 2, 2]) == [0, 1, 2]
-    assert (relayed.foreign, relayed.duplicates, relayed.lost, relayed.last_seq) == (2, 1, 0, 2)
+    # the relayed channel carries the source's packets: one may come before its source packet (3: two senders),
+    # a number far beyond what the source has sent is another process's
+    far = 2 + lcm_bus.SOURCE_LEAD + 1
+    assert _follow(relayed, [0, 3, 1, 900_000, far, 2, 2]) == [0, 3, 1, 2]
+    assert (relayed.foreign, relayed.duplicates, relayed.reordered, relayed.lost, relayed.last_seq) == (2, 1, 2, 0, 3)
     # without a source: a jump beyond the window is not a gap of this sender
     alone = ChannelStats(last_seq=-1)
     assert _follow(alone, [0, 1, lcm_bus.SEQ_WINDOW + 2, 2]) == [0, 1, 2]
@@ -68,10 +70,14 @@ def test_link_watch_measures_the_added_delay_and_counts_spikes():
     figures = watch.figures()
     assert figures == {"added_us_max": 8000, "added_us_mean": (2000 * 3 + 8000 + 7000 + 7001) / 6,
                        "delay_spikes": 2, "delay_spike_threshold_us": 7000}
+    # an output packet before its input packet (two senders): measured when the input comes
+    watch.arrived(10, 10 * 5000 + 9000)
+    watch.sent(10, 10 * 5000)
+    assert watch.figures()["added_us_max"] == 9000 and watch.figures()["delay_spikes"] == 3
     # the line's lost packets (6..9 never arrive) are forgotten once the arrivals are far past them
-    watch.sent(10 + WATCH_WINDOW, 0)
-    watch.arrived(10 + WATCH_WINDOW, 500)
-    assert watch._on_line == {} and watch.figures()["added_us_max"] == 8000
+    watch.sent(11 + WATCH_WINDOW, 0)
+    watch.arrived(11 + WATCH_WINDOW, 500)
+    assert watch._on_line == {} and watch._early == {} and watch.figures()["added_us_max"] == 9000
 
 
 def test_a_busy_subscriber_keeps_every_message_its_queue_holds(loopback_netns):

@@ -7,8 +7,9 @@ Runs in its own loopback network namespace (python -m cosim.netns). Writes DIR/m
 and RSS per process in kB) next to the run folder DIR/run, and prints `key: value` lines:
 rss_<process>_kb per process and in total (mean over the second sixth of the run -> mean over the last sixth,
 growth in %, least-squares slope over the second half in kB/min), latency p50/p99/max per channel,
-commands_late, packets_lost, lcm_seq_gaps. Exit 1 if the relay or brain node grows by more than 5 % or any
-packet is lost (the master and the world hold the run's record in memory: theirs grows with the run).
+commands_late, packets_lost, lcm_seq_gaps, lcm_faults (what the master's bus saw lost, duplicated, reordered or
+foreign, per channel) and udp_rcvbuf_errors (datagrams the kernel dropped for a full socket buffer in the run's
+namespace). Exit 1 if a process grows by more than 5 % or any packet is lost.
 """
 
 from __future__ import annotations
@@ -55,6 +56,16 @@ def _rss_kb(pid: int) -> tuple[str, int] | None:
     return None
 
 
+def udp_rcvbuf_errors(pid: int) -> int | None:
+    """RcvbufErrors of the UDP counters in the network namespace of process `pid` (None if it has gone)."""
+    try:
+        lines = [line.split() for line in Path(f"/proc/{pid}/net/snmp").read_text().splitlines()
+                 if line.startswith("Udp:")]
+    except (FileNotFoundError, ProcessLookupError):
+        return None
+    return int(dict(zip(lines[0][1:], lines[1][1:]))["RcvbufErrors"])
+
+
 def sample(root: int) -> dict[str, int]:
     rss: dict[str, int] = {}
     for pid in _descendants(root):
@@ -80,10 +91,14 @@ def main(argv: list[str] | None = None) -> int:
     proc = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     began = time.monotonic()
     rows: list[tuple[float, dict[str, int]]] = []
+    rcvbuf_errors = None
     while proc.poll() is None:
         rss = sample(proc.pid)
         if rss:
             rows.append((time.monotonic() - began, rss))
+        inside = _descendants(proc.pid)  # the namespace wrapper's children run in the run's namespace
+        errors = udp_rcvbuf_errors(inside[0]) if inside else None
+        rcvbuf_errors = rcvbuf_errors if errors is None else errors
         time.sleep(args.period)
     stdout, stderr = proc.communicate()
     names = sorted({n for _, r in rows for n in r})
@@ -113,15 +128,19 @@ def main(argv: list[str] | None = None) -> int:
     rt = summary["realtime"]
     figures.update({f"latency_{ch}_ms": f"p50 {v['p50']:.2f} p99 {v['p99']:.2f} max {v['max']:.2f} of {v['messages']}"
                     for ch, v in rt["latency_ms"].items()})
+    faults = {channel: {k: v for k, v in f.items() if k in ("lost", "duplicates", "reordered", "foreign") and v}
+              for channel, f in summary["lcm_channels"].items()}
+    faults = {channel: f for channel, f in faults.items() if f}
     figures.update({"commands_late": f"{rt['commands_late']['late']} of {rt['commands_late']['of']}",
                     "packets_lost": summary["packets_lost"], "lcm_seq_gaps": summary["lcm_seq_gaps"] or 0,
+                    "lcm_faults": faults or 0, "udp_rcvbuf_errors": rcvbuf_errors,
+                    "received": {c: f["received"] for c, f in summary["lcm_channels"].items()},
                     "outcome": summary["outcome"], "run": out / "run"})
     for key, value in figures.items():
         print(f"{key}: {value}")
-    # the node processes that hold no record of the run must stay flat; the master and the world keep the run's
-    # record (trajectory, motor, spikes) in memory until the end, so theirs grows with the run's length
-    flat = all(abs(growth[n]) <= GROWTH_LIMIT_PCT for n in names if n in ("relay", "gf_brain_node", "brain"))
-    return 0 if flat and summary["packets_lost"] == 0 and not summary["lcm_seq_gaps"] else 1
+    flat = all(abs(growth[n]) <= GROWTH_LIMIT_PCT for n in names)
+    lossless = summary["packets_lost"] == 0 and not summary["lcm_seq_gaps"] and not faults
+    return 0 if flat and lossless else 1
 
 
 if __name__ == "__main__":
