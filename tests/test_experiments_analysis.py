@@ -95,3 +95,11 @@ def test_plans_have_unique_ids_and_the_requested_sizes():
     # run k at a density sees the same layout at every delay and path
     seeds = {j.params["seed"] for j in delay.plan("default") if j.params["density"] == 0.15 and j.params["index"] == 3}
     assert len(seeds) == 1
+
+
+def test_clutter_plan_starts_runs_spread_over_the_density_range():
+    jobs = clutter.plan("default", 100)
+    assert len({j.run_id for j in jobs}) == 170
+    for speed in ("adaptive", "fixed"):   # a sweep stopped after 20 runs has both sets over the whole range
+        first = sorted(j.params["obstacles"] for j in jobs[:20] if j.params["speed"] == speed)
+        assert len(first) >= 8 and first[0] < 30 and first[-1] > 450 and max(np.diff(first)) <= 120

@@ -86,7 +86,29 @@ def plan(size_name: str, runs: int | None = None) -> list[Job]:
             job = loop_job(f"{speed}-{i:03d}-n{count}", {"speed": speed, "index": i, "obstacles": count},
                            {"environment": "clutter", "obstacle_count": count}, size.cap_s, brain, seed_key=layout)
             jobs.append(Job(job.run_id, job.params, job.config, run_with_density))
-    return jobs
+    return sorted(jobs, key=_spread_order(n_adaptive, n_fixed))
+
+
+def _radical_inverse(m: int) -> float:
+    """m's binary digits mirrored behind the point (van der Corput): m = 1, 2, 3, 4 give 1/2, 1/4, 3/4, 1/8."""
+    value, scale = 0.0, 0.5
+    while m:
+        value += scale * (m & 1)
+        m, scale = m >> 1, scale / 2
+    return value
+
+
+def _spread_order(n_adaptive: int, n_fixed: int):
+    """The order runs are started in: each set's positions in bit-reversed order (of 100 runs: 0, 64, 32, 96, 16,
+    ...: the density range filled coarse to fine), the two sets interleaved, so a sweep stopped early has runs
+    spread over the whole range in both sets."""
+    fixed_positions = {i: m for m, i in enumerate(paired_indices(n_adaptive, n_fixed))}
+
+    def key(job: Job) -> tuple[float, int]:
+        adaptive = job.params["speed"] == "adaptive"
+        m = job.params["index"] if adaptive else fixed_positions[job.params["index"]]
+        return _radical_inverse(m), 0 if adaptive else 1
+    return key
 
 
 # ---------------------------------------------------------------------------------------------------------------
