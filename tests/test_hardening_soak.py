@@ -32,7 +32,8 @@ def test_two_minute_realtime_soak_keeps_memory_flat_and_loses_nothing(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr[-3000:]
     assert int(figures["memory_samples"]) >= 15
     for node in ("relay", "gf_brain_node", "world", "master"):  # the master streams its record to files: flat too
-        assert abs(float(figures[f"rss_{node}_kb"].split("(")[1].split()[0])) <= 5.0, figures[f"rss_{node}_kb"]
+        start, end = (float(kb) for kb in figures[f"rss_{node}_kb"].split(" (")[0].split(" -> "))
+        assert end - start <= max(0.05 * start, 1024), figures[f"rss_{node}_kb"]  # 1 MiB: LCM's ring buffer
     assert figures["packets_lost"] == "0" and figures["lcm_seq_gaps"] == "0" and figures["lcm_faults"] == "0"
     for channel in ("EVENTS", "EVENTS_DELAYED", "MOTOR", "MOTOR_DELAYED"):
         p99 = float(figures[f"latency_{channel}_ms"].split()[3])

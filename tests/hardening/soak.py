@@ -9,7 +9,7 @@ rss_<process>_kb per process and in total (mean over the second sixth of the run
 growth in %, least-squares slope over the second half in kB/min), latency p50/p99/max per channel,
 commands_late, packets_lost, lcm_seq_gaps, lcm_faults (what the master's bus saw lost, duplicated, reordered or
 foreign, per channel) and udp_rcvbuf_errors (datagrams the kernel dropped for a full socket buffer in the run's
-namespace). Exit 1 if a process grows by more than 5 % or any packet is lost.
+namespace). Exit 1 if a process grows by more than 5 % (or 1 MiB, whichever is more) or any packet is lost.
 """
 
 from __future__ import annotations
@@ -26,6 +26,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
 GROWTH_LIMIT_PCT = 5.0
+# a process that lags behind the bus keeps a larger LCM receive ring buffer afterwards (LCM replaces a full one by
+# one 1.5 times as large, starting at 1000 KiB): a step of a few hundred kB once, not growth
+GROWTH_LIMIT_KB = 1024
 
 
 def _descendants(pid: int) -> list[int]:
@@ -117,14 +120,15 @@ def main(argv: list[str] | None = None) -> int:
     sixth = max(1, len(full) // 6)
     figures: dict[str, object] = {"wall_minutes": round((time.monotonic() - began) / 60, 2),
                                   "memory_samples": len(full)}
-    growth = {}
+    mean_kb = {}  # process -> (start, end)
     for name in ["total", *names]:
         kb = np.array([sum(r.values()) if name == "total" else r[name] for _, r in full], dtype=float)
         start, end = kb[sixth:2 * sixth].mean(), kb[-sixth:].mean()
         half = len(kb) // 2
         slope = np.polyfit(t[half:] / 60.0, kb[half:], 1)[0] if len(kb) - half >= 2 else 0.0
-        growth[name] = 100.0 * (end - start) / start
-        figures[f"rss_{name}_kb"] = f"{start:.0f} -> {end:.0f} ({growth[name]:+.1f} %, {slope:+.0f} kB/min)"
+        mean_kb[name] = start, end
+        figures[f"rss_{name}_kb"] = f"{start:.0f} -> {end:.0f} ({100.0 * (end - start) / start:+.1f} %, " \
+                                    f"{slope:+.0f} kB/min)"
     rt = summary["realtime"]
     figures.update({f"latency_{ch}_ms": f"p50 {v['p50']:.2f} p99 {v['p99']:.2f} max {v['max']:.2f} of {v['messages']}"
                     for ch, v in rt["latency_ms"].items()})
@@ -138,7 +142,8 @@ def main(argv: list[str] | None = None) -> int:
                     "outcome": summary["outcome"], "run": out / "run"})
     for key, value in figures.items():
         print(f"{key}: {value}")
-    flat = all(abs(growth[n]) <= GROWTH_LIMIT_PCT for n in names)
+    flat = all(end - start <= max(GROWTH_LIMIT_PCT / 100 * start, GROWTH_LIMIT_KB)
+               for start, end in (mean_kb[n] for n in names))
     lossless = summary["packets_lost"] == 0 and not summary["lcm_seq_gaps"] and not faults
     return 0 if flat and lossless else 1
 
