@@ -137,7 +137,7 @@ class ChannelStats:
 
     def figures(self) -> dict[str, int]:
         return {"received": self.received, "duplicates": self.duplicates, "reordered": self.reordered,
-                "lost": self.lost, "foreign": self.foreign, "malformed": self.malformed}
+                "lost": self.lost, "foreign": self.foreign, "malformed": self.malformed, "last_seq": self.last_seq}
 
 
 Handler = Callable[[str, Any], None]

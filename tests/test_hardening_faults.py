@@ -38,11 +38,15 @@ def test_relay_loss_is_reported_with_the_exact_count(tmp_path, loopback_netns):
         assert relay[name]["lost"] == link.stats.lost > 0, (name, relay[name])
     assert run.summary["packets_lost"] == relay["sensor"]["lost"] + relay["motor"]["lost"]
     seen = faults_in_log(run.folder / "run.lcmlog")
-    # every lost packet is missing from the relay's output (the last ones may still be on the line at the end)
-    for name, channel in (("sensor", channels.EVENTS_DELAYED), ("motor", channels.MOTOR_DELAYED)):
+    # every lost packet before the last one delivered is missing from the relay's output: the same draws say which
+    # (the k-th packet a link received is EVENTS seq k + 1, the camera's first image being its reference; MOTOR k)
+    for name, channel, stream, first in (("sensor", channels.EVENTS_DELAYED, 0, 1),
+                                         ("motor", channels.MOTOR_DELAYED, 1, 0)):
         reported = run.summary["lcm_channels"][channel]
+        link = Link(LinkConfig(loss=0.1), 3, stream)
+        dropped = [k + first for k in range(relay[name]["received"]) if link.admit(k * STEP_US, 0, None) is None]
+        assert reported["lost"] == sum(seq < reported["last_seq"] for seq in dropped) > 0, (channel, reported)
         assert reported["lost"] == seen[channel].missing, (channel, reported)
-        assert relay[name]["lost"] - 2 <= reported["lost"] <= relay[name]["lost"], (channel, reported)
         assert reported["duplicates"] == reported["reordered"] == reported["foreign"] == 0, (channel, reported)
     assert run.summary["lcm_seq_gaps"] == {}  # nothing lost on the way to the master
 
@@ -79,8 +83,8 @@ def test_duplicates_reordering_and_delay_spikes_are_found_exactly(tmp_path, loop
     delivered = max(logged.added_us)
     # every spiked packet that was released before the end (the relay admits one more than it releases then)
     assert spiked == [seq for seq in sorted(logged.added_us) if seq % spike_every == 0]  # the 40th, 80th, ...
-    assert events["delay_spikes"] == len(spiked) and delivered >= 390
-    assert injected["spiked"] - 1 <= events["delay_spikes"] <= injected["spiked"]
+    assert events["delay_spikes"] == len(spiked) == injected["spiked_released"] and delivered >= 390
+    assert injected["spiked"] - 1 <= injected["spiked_released"] <= injected["spiked"]
     held = [seq for seq, added in logged.added_us.items() if base_us < added < base_us + spike_ms * 1000]
     assert held == [seq + 1 for seq in spiked]  # head-of-line: the packet behind each spike waited for it
     assert run.summary["outcome"] in ("timed_out", "collision", "left_arena") and run.summary["end_us"] > 0

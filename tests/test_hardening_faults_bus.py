@@ -57,7 +57,7 @@ def test_foreign_numbers_are_counted_and_dropped():
     assert _follow(alone, [0, 1, lcm_bus.SEQ_WINDOW + 2, 2]) == [0, 1, 2]
     assert (alone.foreign, alone.lost, alone.seq_gaps) == (1, 0, 0)
     assert alone.figures() == {"received": 0, "duplicates": 0, "reordered": 0, "lost": 0, "foreign": 1,
-                               "malformed": 0}
+                               "malformed": 0, "last_seq": 2}
 
 
 def test_link_watch_measures_the_added_delay_and_counts_spikes():

@@ -8,7 +8,8 @@ driven by `cosim run --mode distributed --attach`; used by tests/test_hardening_
 Faults are deterministic (counted per link, no random draw), so a test knows exactly what was injected:
 - duplicate: every Nth released message of each link is published twice;
 - spike: every Nth sensor packet gets MS more delay on admission (the line keeps its order, so the packets
-  behind it wait: head-of-line blocking, as a stalled link does);
+  behind it wait: head-of-line blocking, as a stalled link does); "spiked_released" counts those released before
+  the end;
 - reorder: every Nth time two or more sensor packets are released together, the first two are published in
   swapped order (a spike makes such bunches).
 What was injected is part of the node's STOP report ("faults") and printed to standard error at the end.
@@ -34,7 +35,8 @@ class Faults:
     def __init__(self, duplicate_every: int, spike_every: int, spike_us: int, reorder_every: int) -> None:
         self.duplicate_every, self.spike_every, self.spike_us = duplicate_every, spike_every, spike_us
         self.reorder_every = reorder_every
-        self.injected = {"duplicated": {"sensor": 0, "motor": 0}, "spiked": 0, "reordered": 0}
+        self.injected = {"duplicated": {"sensor": 0, "motor": 0}, "spiked": 0, "spiked_released": 0, "reordered": 0}
+        self._spiked: set[int] = set()  # seq of the spiked packets on the line
         self._released = {"sensor": 0, "motor": 0}
         self._admitted = 0
         self._bunches = 0
@@ -47,6 +49,7 @@ class Faults:
             self._admitted += 1
             if self.spike_every and self._admitted % self.spike_every == 0:
                 self.injected["spiked"] += 1
+                self._spiked.add(message.seq)
                 return admit(utime_us + self.spike_us, events, message)
             return admit(utime_us, events, message)
 
@@ -61,6 +64,9 @@ class Faults:
                 self.injected["reordered"] += 1
         out = []
         for item in due:
+            if name == "sensor" and item[1].seq in self._spiked:
+                self._spiked.discard(item[1].seq)
+                self.injected["spiked_released"] += 1
             out.append(item)
             self._released[name] += 1
             if self.duplicate_every and self._released[name] % self.duplicate_every == 0:
