@@ -31,7 +31,8 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->quiet = calloc(n, 1);
   d->wake_at = calloc(n, sizeof *d->wake_at);
   d->wheel = calloc((size_t)GF_WHEEL * (size_t)model->total_words, sizeof *d->wheel);
-  d->in_burst = calloc(n, 1);
+  d->plan = calloc(n, 1);
+  d->firing = calloc((size_t)model->total_words, sizeof *d->firing);
   d->burst = calloc((size_t)model->total_burst_words + 1, sizeof *d->burst);
   d->spikes = calloc(n, sizeof *d->spikes);
   d->hist_idx = calloc((size_t)model->total_hist + 1, sizeof *d->hist_idx);
@@ -43,7 +44,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->scratch = calloc(cap, sizeof *d->scratch);
   d->frame_target = calloc(cap, sizeof *d->frame_target);
   d->dc_next = calloc(n, 1);
-  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->in_burst || !d->burst || !d->spikes ||
+  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->burst || !d->spikes ||
       !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pending || !d->scratch ||
       !d->frame_target || !d->dc_next) {
     gf_data_free(d);
@@ -70,7 +71,8 @@ void gf_data_free(gf_data *d) {
   free(d->quiet);
   free(d->wake_at);
   free(d->wheel);
-  free(d->in_burst);
+  free(d->plan);
+  free(d->firing);
   free(d->burst);
   free(d->spikes);
   free(d->hist_idx);
@@ -104,7 +106,8 @@ void gf_reset(const gf_model *model, gf_data *d) {
   for (size_t i = 0; i < n; ++i) d->wake_at[i] = GF_FOREVER;
   memset(d->wheel, 0, (size_t)GF_WHEEL * (size_t)model->total_words * sizeof *d->wheel);
   memset(d->wheel_n, 0, sizeof d->wheel_n);
-  memset(d->in_burst, 0, n);
+  memset(d->plan, 0, n);
+  memset(d->firing, 0, (size_t)model->total_words * sizeof *d->firing);
   memset(d->burst, 0, (size_t)model->total_burst_words * sizeof *d->burst);
   memset(d->hist_n, 0, sizeof *d->hist_n * (size_t)(d->hist_slots + 1));
   /* every neuron starts as a follower of its population's reference, which holds V_m(0) (spec 1.5) */
@@ -231,9 +234,9 @@ static void walk(const gf_model *m, gf_data *d, io *s) {
       xi64(s, &d->wake_at[g], step, GF_FOREVER);
       const uint64_t q = xfer(s, d->quiet[g], 1);
       if (s->apply) d->quiet[g] = (uint8_t)q;
-      const uint64_t bursting = xfer(s, d->in_burst[g], 1);
-      if (s->load && bursting > 1) s->bad = 1;
-      if (s->apply) d->in_burst[g] = (uint8_t)bursting;
+      const uint64_t plan = xfer(s, d->plan[g], 1);
+      if (s->load && plan > GF_PLAN_FIRE) s->bad = 1;
+      if (s->apply) d->plan[g] = (uint8_t)plan;
     }
     for (int w = 0; w < pp->n_words; ++w) {
       uint64_t *word = &d->active[pp->word_off + w];

@@ -111,6 +111,11 @@ struct gf_model {
   int stepwise; /* no followers: every neuron updated at every step */
 };
 
+/* A sleeper's plan. BURST: inside a saturated burst (spikes from the phase bitmaps, wheel entry one period
+ * after the last). FIRE: its wheel entry is a predicted threshold crossing: at that step it fires without being
+ * stepped, from the closed-form state. NONE: it is stepped when woken. */
+typedef enum gf_plan { GF_PLAN_NONE = 0, GF_PLAN_BURST = 1, GF_PLAN_FIRE = 2 } gf_plan;
+
 typedef enum gf_pending_kind { GF_PENDING_CAMERA = 0, GF_PENDING_SPIKE = 1 } gf_pending_kind;
 
 typedef struct gf_pending {
@@ -140,9 +145,11 @@ struct gf_data {
   uint8_t *quiet;   /* stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
   int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
-  uint8_t *in_burst; /* a sleeper inside a saturated burst (see gf_step.c) */
+  uint8_t *plan;     /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */
   uint64_t *burst;   /* per population and phase (step mod period): the sleepers whose burst fires at that phase
-                        (derived from in_burst and since; rebuilt on load) */
+                        (derived from plan and since; rebuilt on load) */
+  uint64_t *firing;  /* [total_words]: sleepers of GF_PLAN_FIRE woken this step, fired by their population's
+                        update (transient within a step, not state) */
   int32_t wheel_n[GF_WHEEL]; /* entries per slot (an upper bound: stale entries count until seen) */
   int32_t n_active[GF_MAX_POPS];
   /* spikes of the current step (global indices) and the delayed-projection history */
@@ -192,7 +199,7 @@ void gf_materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at
 /* The state of sleeper g (active, not awake) of population p at the start of iteration `at` (>= its `since`). */
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r);
-/* Rebuild the burst phase bitmaps from in_burst (after loading a state); clears inconsistent marks. */
+/* Rebuild the burst phase bitmaps from the plans (after loading a state); clears plans a save cannot hold. */
 void gf_burst_rebuild(const gf_model *m, gf_data *d);
 /* Membrane response over a span h (ms) to a unit exponential current (spec 1.2; singular case included). */
 double gf_propagator_21(double tau_syn, double tau_m, double c_m, double h);

@@ -166,10 +166,10 @@ static inline uint64_t *burst_word(const gf_pop *p, gf_data *d, int64_t phase_st
 }
 
 /* The state of a sleeper at the start of iteration `at`, from the stored state valid at `since`. */
-static GF_INLINE void sleeper_state(const gf_pop *p, gf_kind kind, int in_burst, int64_t since, int64_t at, double *u,
+static GF_INLINE void sleeper_state(const gf_pop *p, gf_kind kind, int plan, int64_t since, int64_t at, double *u,
                                     double *iex, double *iin, double *gain, double *itp, int32_t *r) {
   const int64_t k = at - since;
-  if (!in_burst || k < p->period) {
+  if (plan != GF_PLAN_BURST || k < p->period) {
     propagate(p, kind, u, iex, iin, gain, itp, r, k); /* before the first burst spike: refractory only */
     return;
   }
@@ -186,7 +186,7 @@ static GF_INLINE void sleeper_state(const gf_pop *p, gf_kind kind, int in_burst,
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r) {
   *u = d->u[g], *iex = d->iex[g], *iin = d->iin[g], *gain = d->m[g], *itp = d->itp[g], *r = d->r[g];
-  sleeper_state(p, p->kind, d->in_burst[g], d->since[g], at, u, iex, iin, gain, itp, r);
+  sleeper_state(p, p->kind, d->plan[g], d->since[g], at, u, iex, iin, gain, itp, r);
 }
 
 void gf_burst_rebuild(const gf_model *m, gf_data *d) {
@@ -195,16 +195,17 @@ void gf_burst_rebuild(const gf_model *m, gf_data *d) {
     const gf_pop *p = &m->pop[pi];
     for (int j = 0; j < p->size; ++j) {
       const int32_t g = p->offset + j;
-      if (!d->in_burst[g]) continue;
+      if (d->plan[g] == GF_PLAN_NONE) continue;
       const uint64_t bit = 1ULL << (j & 63);
       const int asleep = (d->active[p->word_off + (j >> 6)] & bit) && !(d->awake[p->word_off + (j >> 6)] & bit);
       const int64_t start = d->since[g] - 1, span = d->wake_at[g] - start;
-      /* only what a save can hold: an asleep TDE neuron woken one period after its last burst spike */
-      if (p->period && asleep && start >= 0 && d->wake_at[g] != GF_FOREVER && span >= 2 * p->period &&
-          span % p->period == 0)
+      /* only what a save can hold: an asleep neuron on the wheel; in a burst a TDE woken one period after its last
+       * burst spike */
+      const int sound = asleep && start >= 0 && d->wake_at[g] != GF_FOREVER;
+      if (sound && p->period && d->plan[g] == GF_PLAN_BURST && span >= 2 * p->period && span % p->period == 0)
         *burst_word(p, d, start, j) |= bit;
-      else
-        d->in_burst[g] = 0;
+      else if (!(sound && d->plan[g] == GF_PLAN_FIRE))
+        d->plan[g] = GF_PLAN_NONE;
     }
   }
 }
@@ -212,12 +213,11 @@ void gf_burst_rebuild(const gf_model *m, gf_data *d) {
 static GF_INLINE void wake_kind(const gf_model *m, gf_data *d, int pi, gf_kind kind, int32_t g, int64_t at) {
   const gf_pop *p = &m->pop[pi];
   const int j = g - p->offset;
-  sleeper_state(p, kind, d->in_burst[g], d->since[g], at, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g],
+  sleeper_state(p, kind, d->plan[g], d->since[g], at, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g],
                 &d->r[g]);
-  if (d->in_burst[g]) {
-    *burst_word(p, d, d->since[g] - 1, j) &= ~(1ULL << (j & 63));
-    d->in_burst[g] = 0;
-  }
+  if (d->plan[g] == GF_PLAN_BURST) *burst_word(p, d, d->since[g] - 1, j) &= ~(1ULL << (j & 63));
+  if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + (j >> 6)] &= ~(1ULL << (j & 63));
+  d->plan[g] = GF_PLAN_NONE;
   d->awake[p->word_off + (j >> 6)] |= 1ULL << (j & 63);
   d->wake_at[g] = GF_FOREVER;
 }
@@ -246,7 +246,7 @@ static GF_INLINE int start_burst(const gf_model *m, gf_data *d, const gf_pop *p,
   const int64_t length = burst_length(p, kind, it, fac, gain);
   if (length < 1) return 0;
   sleep_until(m, d, p, awake, b, g, d->step + p->period * (length + 1));
-  d->in_burst[g] = 1;
+  d->plan[g] = GF_PLAN_BURST;
   *burst_word(p, d, d->step, g - p->offset) |= 1ULL << ((g - p->offset) & 63);
   return 1;
 }
@@ -265,7 +265,8 @@ static GF_INLINE int32_t wake_scheduled_pop(const gf_model *m, gf_data *d, int p
         const int32_t g = p->offset + wi * 64 + b;
         const int asleep = !((d->awake[p->word_off + wi] >> b) & 1) && ((d->active[p->word_off + wi] >> b) & 1);
         if (asleep && d->wake_at[g] == n) {
-          wake_kind(m, d, pi, kind, g, n);
+          if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
+          else wake_kind(m, d, pi, kind, g, n);
         } else if (asleep && d->wake_at[g] > n && d->wake_at[g] != GF_FOREVER && wheel_slot(d->wake_at[g]) == wheel_slot(n)) {
           ++kept;
           continue; /* scheduled for a later turn of the wheel */
@@ -331,9 +332,10 @@ static inline double free_u(const gf_pop *p, const double *q, double tau_syn, do
  * (iaf with tau_ex = tau_in; NEST TDE: m * I_T; SpiNNaker sEMD with equal time constants). The free
  * trajectory u0 e^(-t/tau_m) + i K(t) has at most one extremum (t* in closed form), so the first grid
  * step at or above threshold is found by bisection on [1, t_star / h]; *fire = iteration index (counted from
- * the next iteration) of the threshold crossing. */
+ * the next iteration) of the threshold crossing. hint > 1: the caller knows that no free iteration before
+ * number `hint` reaches threshold (the search starts there). */
 static GF_INLINE int next_crossing(const gf_pop *p, gf_kind kind, double u, double iex, double iin, double gain, int32_t r,
-                                   int64_t *fire) {
+                                   int64_t hint, int64_t *fire) {
   const double *q;
   double tau_s, cur;
   int tde_gain = 0, bound_only = 0;
@@ -359,7 +361,7 @@ static GF_INLINE int next_crossing(const gf_pop *p, gf_kind kind, double u, doub
   if ((u > 0 ? u : 0) + i_h * *peak < theta - margin) return GF_NEVER_FIRES; /* cheap bound first */
   if (bound_only) {
     if (free_u(p, q, tau_s, u, i_h, 1) >= theta) return GF_UNKNOWN;
-  } else if (free_u(p, q, tau_s, u, i_h, 1) >= theta) { /* the usual case inside a burst */
+  } else if (hint <= 1 && free_u(p, q, tau_s, u, i_h, 1) >= theta) { /* the usual case inside a burst */
     *fire = r;
     goto check_gain;
   }
@@ -381,7 +383,7 @@ static GF_INLINE int next_crossing(const gf_pop *p, gf_kind kind, double u, doub
   if (!bound_only && at_floor >= theta) {
     /* increasing on [1, hi], below threshold at 1 (checked above): the first step at threshold, searched
      * from the low end with doubling strides (inside a burst it is a few steps away), then by bisection */
-    int64_t lo = 2, stride = 1;
+    int64_t lo = hint > 2 ? (hint < hi ? hint : hi) : 2, stride = 1;
     while (lo < hi) {
       const int64_t probe = lo + stride - 1;
       if (probe >= hi) break;
@@ -411,12 +413,12 @@ check_gain:
   return GF_FIRES_AT;
 }
 
-/* After a stepped update: sleep until the predicted threshold crossing, forever, or through the
- * refractory period; stay awake when nothing is known. */
+/* After an update: sleep until the predicted threshold crossing (there it fires without being stepped), forever, or
+ * through the refractory period; stay awake when nothing is known. hint: see next_crossing (0: none). */
 static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_kind kind, uint64_t *awake, int b,
-                             int32_t g, double u, double iex, double iin, double gain, int32_t r) {
+                             int32_t g, double u, double iex, double iin, double gain, int32_t r, int64_t hint) {
   int64_t fire = 0;
-  const int res = next_crossing(p, kind, u, iex, iin, gain, r, &fire);
+  const int res = next_crossing(p, kind, u, iex, iin, gain, r, hint, &fire);
   const double scale = kind == GF_KIND_TDE_SPINN ? p->semd_scale : 1.0;
   if (res == GF_NEVER_FIRES ||
       (res == GF_UNKNOWN && (kind == GF_KIND_IAF ? may_sleep(p, u, iex > 0 ? iex : 0, 0)
@@ -425,6 +427,7 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
     sleep_until(m, d, p, awake, b, g, GF_FOREVER);
   } else if (res == GF_FIRES_AT) {
     if (fire >= 1) sleep_until(m, d, p, awake, b, g, d->step + 1 + (fire < GF_WHEEL - 2 ? fire : GF_WHEEL - 2));
+    if (fire >= 1 && fire < GF_WHEEL - 2) d->plan[g] = GF_PLAN_FIRE;
   } else if (r == p->n_ref && p->refractory_sleep) {
     sleep_until(m, d, p, awake, b, g, d->step + p->n_ref + 1);
   }
@@ -457,6 +460,30 @@ static inline void record_spike(const gf_model *m, gf_data *d, int pi, int32_t g
 static inline int near(double a, double b, double tol) { return fabs(a - b) <= tol; }
 
 /* ---- neuron updates (spec 1.3 and 2.1) -------------------------------------------------------- */
+
+/* A GF_PLAN_FIRE sleeper at its predicted threshold crossing: the spike, and the state after this iteration in
+ * closed form (reset, refractory, the currents decayed over the sleep and this iteration; no input reached it,
+ * or it would have been woken), then its next plan. When it slept from the reset state, the trajectory now
+ * starts there with smaller currents, so it cannot cross before the free iteration it crossed at this time. */
+static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kind kind, uint64_t *awake, int b,
+                                   int32_t g) {
+  const gf_pop *p = &m->pop[pi];
+  const int64_t k = d->step - d->since[g]; /* iterations slept before this one */
+  const int64_t hint = d->u[g] == p->u_reset && d->r[g] == p->n_ref ? k - p->n_ref + 1 : 0;
+  const double it0 = d->iex[g];
+  d->firing[p->word_off + ((g - p->offset) >> 6)] &= ~(1ULL << b);
+  d->plan[g] = GF_PLAN_NONE;
+  d->u[g] = p->u_reset;
+  d->r[g] = p->n_ref;
+  d->iex[g] = it0 * e_pow(p->e11ex, p->tau_ex, k + 1);
+  d->iin[g] *= e_pow(p->e11in, p->tau_in, k + 1);
+  if (kind != GF_KIND_IAF) d->itp[g] = it0 * e_pow(p->e11ex, p->tau_ex, k);
+  record_spike(m, d, pi, g);
+  *awake |= 1ULL << b; /* settle puts it to sleep again (sleep_until expects an awake neuron) */
+  if (kind != GF_KIND_IAF && p->period && start_burst(m, d, p, kind, awake, b, g, d->iex[g], d->iin[g], d->m[g]))
+    return;
+  settle(m, d, p, kind, awake, b, g, d->u[g], d->iex[g], d->iin[g], d->m[g], d->r[g], hint);
+}
 
 /* One iaf_psc_exp step of the reference neuron; returns 1 if it crosses threshold. */
 static int update_reference(const gf_pop *p, gf_data *d, int pi, double bex, double bin) {
@@ -496,11 +523,15 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
   const int bcast_input = bex != 0 || bin != 0;
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    uint64_t bits = *awake;
+    uint64_t bits = *awake | d->firing[p->word_off + wi];
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
+      if (!((*awake >> b) & 1)) {
+        fire_planned(m, d, pi, GF_KIND_IAF, awake, b, g);
+        continue;
+      }
       double u = d->u[g];
       int32_t r = d->r[g];
       const double i0 = d->i0[g];
@@ -533,7 +564,7 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
       d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
       /* a neuron under frequent input is cheaper to step than to put to sleep and wake again */
       if (can_sleep && i0 == 0 && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref))
-        settle(m, d, p, GF_KIND_IAF, awake, b, g, u, iex, iin, 0, r);
+        settle(m, d, p, GF_KIND_IAF, awake, b, g, u, iex, iin, 0, r, 0);
     }
   }
 }
@@ -549,13 +580,15 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
   const uint64_t *bursting = p->period ? burst_word(p, d, d->step, 0) : NULL;
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    uint64_t bits = *awake | (bursting ? bursting[wi] : 0);
+    const uint64_t planned = d->firing[p->word_off + wi];
+    uint64_t bits = *awake | planned | (bursting ? bursting[wi] : 0);
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
-      if (!((*awake >> b) & 1)) { /* a burst spike of a sleeper */
-        record_spike(m, d, pi, g);
+      if (!((*awake >> b) & 1)) {
+        if ((planned >> b) & 1) fire_planned(m, d, pi, kind, awake, b, g);
+        else record_spike(m, d, pi, g); /* a burst spike of a sleeper */
         continue;
       }
       double u = d->u[g], it = d->iex[g], fac = d->iin[g], gain = d->m[g];
@@ -609,7 +642,7 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
       if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref) &&
           !(fired && p->period && start_burst(m, d, p, kind, awake, b, g, it, fac, gain)))
-        settle(m, d, p, kind, awake, b, g, u, it, fac, gain, r);
+        settle(m, d, p, kind, awake, b, g, u, it, fac, gain, r, 0);
     }
   }
 }
