@@ -8,7 +8,7 @@ log() { printf '[setup] %s\n' "$*" >&2; }
 
 # 1. System packages (Debian): only what is missing, so a prepared machine never calls apt-get.
 apt_packages=(python3-venv gcc cmake ninja-build libglib2.0-0 openjdk-17-jdk iproute2 xvfb x11-utils imagemagick
-              clang libclang-rt-14-dev valgrind xdotool)
+              clang libclang-rt-14-dev valgrind xdotool libtbb12)
 missing=()
 for p in "${apt_packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
