@@ -24,7 +24,7 @@ def test_regression_inputs_of_earlier_findings_pass(seeded):
         proc = fuzzing.replay(target)
         assert proc.returncode == 0, f"{target}: {proc.stdout[-2000:]}{proc.stderr[-4000:]}"
         replayed += len(fuzzing.regressions(target))
-    assert replayed >= 3  # two LCM decoder findings and the FMI 3.0 Configuration Mode read
+    assert replayed >= 5  # two LCM decoder findings, the FMI 3.0 Configuration Mode read, two FMU state times
 
 
 def test_lcm_seeds_hold_every_channel_of_a_recorded_run(seeded):
@@ -44,6 +44,10 @@ def test_fmu_state_seeds_are_real_serialized_states(seeded):
         data = (corpus / name).read_bytes()
         assert data[0] == selector and len(data) > 100_000  # the whole network's state
         assert b"GFFMUST" in data[:64] and b"GFSN" in data  # wrapper and core magic
+    # patch programs over those images: small inputs (selector bit 1), for both versions
+    patches = sorted(corpus.glob("patch_*"))
+    assert {p.read_bytes()[0] for p in patches} == {2, 3}, patches
+    assert len(patches) == 14 and max(p.stat().st_size for p in patches) < 64
 
 
 @pytest.mark.parametrize("target", fuzzing.TARGETS)

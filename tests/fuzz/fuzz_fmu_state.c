@@ -1,11 +1,19 @@
 /* fuzz_fmu_state -- libFuzzer target: serialized FMU state bytes given to fmi3DeserializeFMUState and
- * fmi2DeSerializeFMUstate.
+ * fmi2DeSerializeFMUstate, then set into the instance.
  *
  * One instance per FMI version lives for the whole run, initialised and stepped with events so that its state
- * has content. Input: byte 0 chooses the version (even: 3.0, odd: 2.0), the rest is the serialized state. An
- * accepted state is set and the instance takes one more step with events (a state that parses but breaks
- * the network's invariants shows up there); then the instance goes back to its baseline state.
- * With GF_FUZZ_SEED_DIR set, the initialisation writes the two baseline states there as seeds. */
+ * has content; its serialized state is the baseline image. Byte 0 of an input chooses the version (bit 0: 0 for
+ * 3.0, 1 for 2.0) and how the rest makes the bytes (bit 1):
+ *   0: the rest is the serialized state as it is (any string: headers, truncated or foreign images);
+ *   1: patches over the baseline image: byte 1 with low nibble 0 resizes the image first (int16 change of its
+ *      length, new bytes 0), then (u32 offset, u8 length, bytes) write anywhere in it. Full-size images that
+ *      differ from a real one in any place, without libFuzzer mutating 0.7 MB inputs.
+ * The bytes are deserialized into a state object kept for the run and set into the instance. An accepted state is
+ * stepped once with events (a state that parses but breaks the network's invariants shows up there), then the
+ * baseline is set again. After each input the instance's state serializes to the baseline image, byte for byte:
+ * a refused state (by deserialize or set) left it as it was, an accepted one was replaced by the baseline exactly.
+ * With GF_FUZZ_SEED_DIR set, the initialisation writes seeds there: both baseline images as they are, and patch
+ * programs (none, header, event queue, core, shorter, longer). */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,8 +40,11 @@ static fmi2CallbackFunctions callbacks2 = {logger2, NULL, NULL, NULL, NULL};
 
 static fmi3Instance fmu3;
 static fmi2Component fmu2;
-static fmi3FMUState base3;
-static fmi2FMUstate base2;
+static fmi3FMUState base3, given3, now3; /* baseline, the deserialized input, the instance after a refusal */
+static fmi2FMUstate base2, given2, now2;
+static uint8_t *image[2]; /* baseline images: [0] FMI 3.0, [1] FMI 2.0 */
+static size_t image_size[2];
+static uint8_t *scratch; /* as long as the longer image */
 
 /* A few events into each step: FMI 3.0 arrays, FMI 2.0 scalars (vr 10000 + field * 1000 + element). */
 enum { EVENTS = 40 };
@@ -89,15 +100,50 @@ static void steps2(int n) {
   }
 }
 
-static void write_seed(const char *dir, const char *name, int version, const uint8_t *bytes, size_t n) {
+static void write_seed(const char *dir, const char *name, uint8_t selector, const uint8_t *bytes, size_t n) {
   char path[4096];
   snprintf(path, sizeof path, "%s/%s", dir, name);
   FILE *f = fopen(path, "wb");
   if (!f) abort();
-  uint8_t selector = (uint8_t)(version == 3 ? 0 : 1);
   fwrite(&selector, 1, 1, f);
   fwrite(bytes, 1, n, f);
   fclose(f);
+}
+
+/* Patch programs over the baseline (selector bit 1), little-endian as gf_fuzz_input.h reads them. */
+static void write_patch_seeds(const char *dir, int v) {
+  const uint8_t sel = (uint8_t)(2 | v);
+  const char *const version = v ? "fmi2" : "fmi3";
+  const uint32_t core = (uint32_t)image_size[v] / 2, tail = (uint32_t)image_size[v] - 40;
+  const struct {
+    const char *name;
+    uint8_t bytes[16];
+    size_t n;
+  } programs[] = {
+      {"baseline", {1}, 1},                                                              /* no patch */
+      {"magic", {1, 0, 0, 0, 0, 2, 'G', 'X'}, 8},                                         /* wrapper magic */
+      {"count", {1, 40, 0, 0, 0, 4, 0xff, 0xff, 0, 0}, 10},                               /* events.count */
+      {"core", {1, (uint8_t)core, (uint8_t)(core >> 8), (uint8_t)(core >> 16), 0, 8, 0xff, 0xff, 0xff, 0xff,
+                0xff, 0xff, 0xff, 0x7f}, 14},                                              /* a core value */
+      {"tail", {1, (uint8_t)tail, (uint8_t)(tail >> 8), (uint8_t)(tail >> 16), 0, 4, 0xff, 0xff, 0xff, 0xff}, 10},
+      {"shorter", {0, 0xff, 0xff}, 3},                                                     /* one byte less */
+      {"longer", {0, 1, 0}, 3},                                                            /* one byte more */
+  };
+  for (size_t k = 0; k < sizeof programs / sizeof programs[0]; k++) {
+    char name[64];
+    snprintf(name, sizeof name, "patch_%s_%s", version, programs[k].name);
+    write_seed(dir, name, sel, programs[k].bytes, programs[k].n);
+  }
+}
+
+/* The instance's state now, serialized, equals its baseline image. */
+static int unchanged(int v) {
+  size_t n = 0;
+  int ok = v == 0 ? fmi3GetFMUState(fmu3, &now3) == fmi3OK && fmi3SerializedFMUStateSize(fmu3, now3, &n) == fmi3OK &&
+                        n == image_size[0] && fmi3SerializeFMUState(fmu3, now3, scratch, n) == fmi3OK
+                  : fmi2GetFMUstate(fmu2, &now2) == fmi2OK && fmi2SerializedFMUstateSize(fmu2, now2, &n) == fmi2OK &&
+                        n == image_size[1] && fmi2SerializeFMUstate(fmu2, now2, (fmi2Byte *)scratch, n) == fmi2OK;
+  return ok && memcmp(scratch, image[v], n) == 0;
 }
 
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
@@ -118,39 +164,72 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
   events3(9); /* pending inputs are part of the state */
   events2(9);
   if (fmi3GetFMUState(fmu3, &base3) != fmi3OK || fmi2GetFMUstate(fmu2, &base2) != fmi2OK) abort();
+  if (fmi3SerializedFMUStateSize(fmu3, base3, &image_size[0]) != fmi3OK ||
+      fmi2SerializedFMUstateSize(fmu2, base2, &image_size[1]) != fmi2OK)
+    abort();
+  for (int v = 0; v < 2; v++) image[v] = gf_fuzz_alloc(image_size[v], 1);
+  scratch = gf_fuzz_alloc(image_size[0] > image_size[1] ? image_size[0] : image_size[1], 1);
+  if (fmi3SerializeFMUState(fmu3, base3, image[0], image_size[0]) != fmi3OK ||
+      fmi2SerializeFMUstate(fmu2, base2, (fmi2Byte *)image[1], image_size[1]) != fmi2OK)
+    abort();
   const char *dir = getenv("GF_FUZZ_SEED_DIR");
   if (dir) {
-    size_t n3 = 0, n2 = 0;
-    fmi3SerializedFMUStateSize(fmu3, base3, &n3);
-    fmi2SerializedFMUstateSize(fmu2, base2, &n2);
-    uint8_t *b3 = gf_fuzz_alloc(n3, 1), *b2 = gf_fuzz_alloc(n2, 1);
-    if (fmi3SerializeFMUState(fmu3, base3, b3, n3) != fmi3OK || fmi2SerializeFMUstate(fmu2, base2, (fmi2Byte *)b2, n2))
-      abort();
-    write_seed(dir, "state_fmi3", 3, b3, n3);
-    write_seed(dir, "state_fmi2", 2, b2, n2);
-    free(b3), free(b2);
+    write_seed(dir, "state_fmi3", 0, image[0], image_size[0]);
+    write_seed(dir, "state_fmi2", 1, image[1], image_size[1]);
+    write_patch_seeds(dir, 0);
+    write_patch_seeds(dir, 1);
   }
   return 0;
 }
 
+/* The bytes of an input: as given, or the baseline image resized and patched. Exactly as long as the image is
+ * (AddressSanitizer guards its end); *n is its length. */
+static uint8_t *state_bytes(int v, const uint8_t *data, size_t size, size_t *n) {
+  gf_fuzz_input in = {data, size, 1};
+  if (!(data[0] & 2)) {
+    *n = size - 1;
+    uint8_t *bytes = gf_fuzz_alloc(*n, 1);
+    memcpy(bytes, data + 1, *n);
+    return bytes;
+  }
+  long length = (long)image_size[v];
+  if ((gf_fuzz_u8(&in) & 0x0f) == 0) length += (int16_t)gf_fuzz_u16(&in);
+  *n = length > 0 ? (size_t)length : 0;
+  uint8_t *bytes = gf_fuzz_alloc(*n, 1);
+  memcpy(bytes, image[v], *n < image_size[v] ? *n : image_size[v]);
+  while (gf_fuzz_more(&in) && *n) {
+    size_t at = gf_fuzz_u32(&in) % *n, len = gf_fuzz_u8(&in);
+    for (size_t k = 0; k < len && gf_fuzz_more(&in); k++) {
+      uint8_t b = gf_fuzz_u8(&in);
+      if (at + k < *n) bytes[at + k] = b;
+    }
+  }
+  return bytes;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (size < 1) return 0;
-  const uint8_t *bytes = data + 1;
-  size_t n = size - 1;
-  if (data[0] % 2 == 0) {
-    fmi3FMUState s = NULL;
-    if (fmi3DeserializeFMUState(fmu3, bytes, n, &s) == fmi3OK) {
-      if (fmi3SetFMUState(fmu3, s) == fmi3OK) steps3(1);
-      fmi3FreeFMUState(fmu3, &s);
+  const int v = data[0] & 1;
+  size_t n;
+  uint8_t *bytes = state_bytes(v, data, size, &n);
+  int accepted;
+  if (v == 0) {
+    accepted = fmi3DeserializeFMUState(fmu3, bytes, n, &given3) == fmi3OK && fmi3SetFMUState(fmu3, given3) == fmi3OK;
+    if (accepted) {
+      steps3(1);
       if (fmi3SetFMUState(fmu3, base3) != fmi3OK) abort();
     }
   } else {
-    fmi2FMUstate s = NULL;
-    if (fmi2DeSerializeFMUstate(fmu2, (const fmi2Byte *)bytes, n, &s) == fmi2OK) {
-      if (fmi2SetFMUstate(fmu2, s) == fmi2OK) steps2(1);
-      fmi2FreeFMUstate(fmu2, &s);
+    accepted = fmi2DeSerializeFMUstate(fmu2, (const fmi2Byte *)bytes, n, &given2) == fmi2OK &&
+               fmi2SetFMUstate(fmu2, given2) == fmi2OK;
+    if (accepted) {
+      steps2(1);
       if (fmi2SetFMUstate(fmu2, base2) != fmi2OK) abort();
     }
   }
+  /* A refused state left the instance as it was; after an accepted one (and a step), setting the baseline again
+   * restored it bit for bit. */
+  if (!unchanged(v)) abort();
+  free(bytes);
   return 0;
 }

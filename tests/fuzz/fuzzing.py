@@ -10,8 +10,8 @@ earlier long runs in build-asan/fuzz/<target>/ (a short run starts from the seed
 the real code:
 - fuzz_lcm_decode: every distinct packet of a short distributed `cosim run` (all nine channels, read back from
   the run's LCM log), prefixed with the index of its type;
-- fuzz_fmu_state: the serialized states of an FMI 3.0 and an FMI 2.0 instance after four steps with events
-  (written by the target itself, GF_FUZZ_SEED_DIR);
+- fuzz_fmu_state: the serialized states of an FMI 3.0 and an FMI 2.0 instance after four steps with events, and
+  small patch programs over them (written by the target itself, GF_FUZZ_SEED_DIR);
 - fuzz_fmu3_input, fuzz_fmu2_input, fuzz_snn_config: small operation programs (a normal life cycle with
   events, a state round trip, Configuration Mode, a valid and an invalid configuration).
 A crash, leak or sanitizer report leaves crash-*/leak-*/oom-*/timeout-* in build-asan/fuzz/artifacts/<target>/;
@@ -232,7 +232,7 @@ def run(target: str, seconds: float | None = None, runs: int | None = None, tree
     artifacts.mkdir(parents=True, exist_ok=True)
     before = set(artifacts.iterdir())
     log = tree / "fuzz" / f"{target}.{log_name}.log"
-    # an FMU state is ~0.7 MB and a state input walks it several times: slow, and far slower on a busy machine
+    # an FMU state is ~0.7 MB and a state input walks it several times: a few ms, far more on a busy machine
     timeout = 20 if target == "fuzz_lcm_decode" else 120
     argv = [str(binary(target, tree)), str(corpus), str(seed_dir(target, tree)), f"-artifact_prefix={artifacts}/",
             "-rss_limit_mb=2560",
@@ -254,13 +254,20 @@ def run(target: str, seconds: float | None = None, runs: int | None = None, tree
     return Result(target, executions, secs, proc.returncode, findings, log)
 
 
+REPLAY_TIMEOUT_S = 20  # a regression input of a hang fails after this long (each runs in well under a second)
+
+
 def replay(target: str, tree: Path = TREE) -> subprocess.CompletedProcess:
-    """Runs the target once over each of its regression inputs."""
-    files = [str(p) for p in regressions(target)]
-    if not files:
-        return subprocess.CompletedProcess([], 0, "", "")
-    return subprocess.run([str(binary(target, tree)), *files], env=environment(target), capture_output=True,
-                          text=True)
+    """Runs the target once over each of its regression inputs, each in a process of its own (libFuzzer stops at
+    the first failing file); the exit status is the first non-zero one."""
+    argv = [str(binary(target, tree)), f"-timeout={REPLAY_TIMEOUT_S}"]
+    status, out, err = 0, "", ""
+    for path in regressions(target):
+        proc = subprocess.run([*argv, str(path)], env=environment(target), capture_output=True, text=True)
+        status = status or proc.returncode
+        out += proc.stdout
+        err += proc.stderr
+    return subprocess.CompletedProcess(argv, status, out, err)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -280,6 +287,9 @@ def main(argv: list[str] | None = None) -> int:
     for target in targets:
         r = replay(target)
         print(f"{target}: {len(regressions(target))} regression inputs, exit {r.returncode}", flush=True)
+        for line in r.stderr.splitlines() if r.returncode else []:
+            if line.startswith(("SUMMARY:", "Running: ")) or "runtime error" in line or "ERROR: libFuzzer" in line:
+                print("   ", line, flush=True)
         failed |= r.returncode != 0
     if args.mode == "replay":
         return int(failed)
