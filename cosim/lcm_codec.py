@@ -5,8 +5,9 @@ Two paths:
   `decode_event_packet`; the bytes are identical to those of the lcm-gen class `gapfinder.event_packet_t`;
 - every type, including the event packet, can go through `decode(lcm_type, data)`: the layout is checked against
   the generated class's field table first, then the generated decoder runs on bytes known to be well formed.
-`encode` writes the generated classes with their own encoder, except network_activity_t (one per step, with
-arrays): numpy writes its arrays, which may be numpy arrays or sequences, into the same bytes.
+`encode` gives the bytes of the generated classes' own encoders; the types sent every step are written without
+them: those of scalar fields only with one struct, network_activity_t with its arrays (numpy arrays or sequences)
+packed whole. Where a value does not fit, the generated encoder's path names the field.
 
 Malformed input never escapes as a struct.error, IndexError or MemoryError: it raises one of the DecodeError
 subclasses below, whose message names the type, the field and the sizes involved.
@@ -14,6 +15,7 @@ subclasses below, whose message names the type, the field and the sizes involved
 
 from __future__ import annotations
 
+import operator
 import struct
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -175,8 +177,9 @@ def encode(msg: Any) -> bytes:
     """Bytes of an EventPacket or of a generated-class instance, with counts checked against array lengths."""
     if isinstance(msg, EventPacket):
         return encode_event_packet(msg)
-    if type(msg) is gapfinder.network_activity_t:
-        data = _activity_bytes(msg)
+    writer = _WRITERS.get(type(msg))
+    if writer is not None:
+        data = writer(msg)
         if data is not None:
             return data
     return _encode_generated(msg)
@@ -214,9 +217,8 @@ def _field_that_fails(msg: Any) -> str | None:
 _ACTIVITY_FINGERPRINT = gapfinder.network_activity_t._get_packed_fingerprint()
 _ACTIVITY_HEADER = struct.Struct(">8sqqqh")  # fingerprint, utime_start, utime_end, seq, num_populations
 _INT32 = struct.Struct(">i")
-_WIRE_INT32 = np.dtype(">i4")
-_ACTIVITY_SPIKES = (("spike_population", np.dtype(">i2")), ("spike_neuron", _WIRE_INT32),
-                    ("spike_dt_us", _WIRE_INT32))
+_ACTIVITY_SPIKES = (("spike_population", "h"), ("spike_neuron", "i"), ("spike_dt_us", "i"))
+_PACKED_MAX = 256  # longer numpy arrays are converted by numpy, shorter ones (and sequences) packed by struct
 
 
 @lru_cache(maxsize=64)
@@ -225,14 +227,18 @@ def _strings(names: tuple[str, ...]) -> bytes:
     return b"".join(struct.pack(">I", len(raw) + 1) + raw + b"\0" for raw in (name.encode("utf-8") for name in names))
 
 
-def _holds(values: np.ndarray, wire: np.dtype) -> bool:
-    """The integers (or booleans) of `values` fit the wire type (an empty array fits any)."""
-    if not values.size or np.can_cast(values.dtype, wire):
-        return True
-    if values.dtype.kind not in "iu":
-        return False
-    info = np.iinfo(wire)
-    return bool(np.minimum.reduce(values) >= info.min and np.maximum.reduce(values) <= info.max)
+def _ints(values: Any, count: int, code: str) -> bytes:
+    """`count` integers as big-endian struct `code`. struct checks each value's type and range as lcm-gen's
+    encoder does; a long numpy array is checked and converted by numpy (ValueError if it does not fit)."""
+    if len(values) != count:
+        raise ValueError(f"{len(values)} values, expected {count}")
+    if count > _PACKED_MAX and type(values) is np.ndarray:
+        wire = np.dtype(">" + code)
+        info = np.iinfo(wire)
+        if values.dtype.kind not in "iu" or values.min() < info.min or values.max() > info.max:
+            raise ValueError("values do not fit")
+        return values.astype(wire).tobytes()
+    return struct.pack(f">{count}{code}", *(values.tolist() if type(values) is np.ndarray else values))
 
 
 def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
@@ -240,16 +246,37 @@ def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
     try:
         n, m = msg.num_populations, msg.num_spikes
         names = tuple(msg.population)
-        counts = np.asarray(msg.spike_count)
-        spikes = [np.asarray(getattr(msg, name)) for name, _ in _ACTIVITY_SPIKES]
-        if (len(names) != n or counts.shape != (n,) or not _holds(counts, _WIRE_INT32)
-                or any(a.shape != (m,) or not _holds(a, wire) for a, (_, wire) in zip(spikes, _ACTIVITY_SPIKES))):
+        if len(names) != n:
             return None
-        head = _ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n)
-        return b"".join([head, _strings(names), counts.astype(_WIRE_INT32).tobytes(), _INT32.pack(m)]
-                        + [a.astype(wire).tobytes() for a, (_, wire) in zip(spikes, _ACTIVITY_SPIKES)])
+        parts = [_ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n),
+                 _strings(names), _ints(msg.spike_count, n, "i"), _INT32.pack(m)]
+        parts += [_ints(getattr(msg, name), m, code) for name, code in _ACTIVITY_SPIKES]
+        return b"".join(parts)
     except (struct.error, TypeError, ValueError, AttributeError):
         return None
+
+
+def _scalar_writer(lcm_type: type) -> Callable[[Any], bytes | None] | None:
+    """For a type of scalar numbers only: fingerprint and fields in one struct (None if it has other fields)."""
+    fields = _FIELDS[lcm_type]
+    if any(f.dimension is not None or f.typename == "string" for f in fields):
+        return None
+    layout = struct.Struct(">8s" + "".join(_PRIMITIVES[f.typename][0] for f in fields))
+    values = operator.attrgetter(*(f.name for f in fields))
+    fingerprint = lcm_type._get_packed_fingerprint()
+
+    def write(msg: Any) -> bytes | None:
+        try:
+            return layout.pack(fingerprint, *values(msg))
+        except (struct.error, AttributeError):
+            return None
+
+    return write
+
+
+_WRITERS: dict[type, Callable[[Any], bytes | None]] = {
+    t: w for t in ALL_TYPES for w in [_scalar_writer(t)] if w is not None}
+_WRITERS[gapfinder.network_activity_t] = _activity_bytes
 
 
 # ---------------------------------------------------------------------------------------------------------------

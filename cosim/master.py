@@ -65,10 +65,12 @@ class CountingBus(Bus):
         self.published = 0
         self.memq = self.url.startswith("memq://")
         self._sent: deque[tuple[str, bytes, object]] = deque()  # published on memq, not yet back
-        self._back: object | None = None  # the published message whose packet is being dispatched
         # the last RESENT_PACKETS event packets this bus has sent: id -> (packet, bytes, header, arrays)
         self._packets: dict[int, tuple] = {}
-        if self.memq:  # LCM calls handlers in the order of subscription: this one sees every packet first
+        # memq: one LCM subscription takes every packet and hands it to the subscribers of its channel (in the
+        # order they subscribed), with the published message if the packet is one of this bus's own
+        self._routes: dict[str, list[Callable[[str, bytes, object], None]]] = {}
+        if self.memq:
             self._subscriptions.append(self.lcm.subscribe(".*", self._on_any))
 
     def publish(self, channel: str, msg: object) -> None:
@@ -99,21 +101,25 @@ class CountingBus(Bus):
         return data
 
     def _on_any(self, channel: str, data: bytes) -> None:
+        routes = self._routes.get(channel)
         sent = self._sent
-        if sent and sent[0][0] == channel and sent[0][1] == data:
-            self._back = sent.popleft()[2]
-        else:
-            self._back = None
+        own = sent.popleft()[2] if sent and sent[0][0] == channel and sent[0][1] == data else None
+        if routes:
+            for deliver in routes:
+                deliver(channel, data, own)
 
-    def subscribe(self, channel: str, message_type: type, handler: Handler) -> ChannelStats:
+    def subscribe(self, channel: str, message_type: type, handler: Handler, source: str | None = None,
+                  first_seq: int | None = None) -> ChannelStats:
+        """As Bus.subscribe (exact channel names); on memq this bus's own messages arrive as published."""
         if not self.memq:
-            return super().subscribe(channel, message_type, handler)
+            return super().subscribe(channel, message_type, handler, source, first_seq)
         decode = lcm_codec.decoder_for(message_type)
-        stats = self.stats.setdefault(channel, ChannelStats())
+        stats = self.stats.setdefault(channel, ChannelStats(last_seq=None if first_seq is None else first_seq - 1))
+        if source is not None:
+            stats.source = self.stats[source]
         has_seq = message_type is lcm_codec.EventPacket or "seq" in getattr(message_type, "__slots__", ())
 
-        def on_packet(received_channel: str, data: bytes) -> None:
-            msg = self._back
+        def deliver(received_channel: str, data: bytes, msg: object) -> None:
             if type(msg) is not message_type:  # not published by this bus: validated as on any Bus
                 try:
                     msg = decode(data)
@@ -124,12 +130,16 @@ class CountingBus(Bus):
                     stats.note_malformed(err.kind)
                     return
             stats.received += 1
-            if has_seq:
-                stats.note_seq(msg.seq)
+            if has_seq and not stats.note_seq(msg.seq):
+                return
             handler(received_channel, msg)
 
-        self._subscriptions.append(self.lcm.subscribe(channel, on_packet))
+        self._routes.setdefault(channel, []).append(deliver)
         return stats
+
+    def close(self) -> None:
+        self._routes.clear()
+        super().close()
 
     def exchange(self, done: Callable[[], bool], timeout_s: float) -> bool:
         """Dispatch until done() (True), or False after timeout_s. On memq, until every packet this bus published

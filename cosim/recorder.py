@@ -61,52 +61,55 @@ def csv_text(columns: tuple[str, ...] | list[str], rows: list[tuple]) -> str:
 
 class Spool:
     """Rows of one binary record type, appended as the run goes: held in memory up to SPOOL_ROWS rows, then
-    appended to the spool file. `rows()` maps the whole file as a structured array; rows may follow."""
+    appended to the spool file. A spool takes its rows one way: one tuple at a time (`append`) or as column
+    arrays (`extend`). `rows()` maps the whole file as a structured array; more rows may follow."""
 
     def __init__(self, path: Path, dtype: np.dtype) -> None:
         self.path = path
         self.dtype = dtype
-        self.count = 0
-        self._rows: list[tuple] = []  # appended rows not yet in _held
-        self._held: list[np.ndarray] = []  # rows not yet written, in order
-        self._held_rows = 0
+        self.written = 0
+        self._rows: list[tuple] = []
+        self._columns: list[tuple[np.ndarray, ...]] = []
+        self._held = 0  # rows in _columns
         path.write_bytes(b"")
 
+    @property
+    def count(self) -> int:
+        return self.written + len(self._rows) + self._held
+
     def append(self, row: tuple) -> None:
-        self._rows.append(row)
-        self._took(1)
-
-    def extend(self, rows: np.ndarray) -> None:
-        """Many rows at once, as a structured array of the spool's dtype."""
-        self._seal()
-        self._held.append(rows)
-        self._took(len(rows))
-
-    def _took(self, n: int) -> None:
-        self.count += n
-        self._held_rows += n
-        if self._held_rows >= SPOOL_ROWS:
+        rows = self._rows
+        rows.append(row)
+        if len(rows) >= SPOOL_ROWS:
             self.flush()
 
-    def _seal(self) -> None:
-        if self._rows:
-            self._held.append(np.array(self._rows, self.dtype))
-            self._rows = []
+    def extend(self, *columns: np.ndarray) -> None:
+        """Rows given as one array per field, in the order of the dtype's fields."""
+        self._columns.append(columns)
+        self._held += len(columns[0])
+        if self._held >= SPOOL_ROWS:
+            self.flush()
 
     def flush(self) -> None:
-        self._seal()
-        if self._held:
-            with open(self.path, "ab") as out:
-                for part in self._held:
-                    out.write(part.tobytes())
-        self._held.clear()
-        self._held_rows = 0
+        if self._rows:
+            block = np.array(self._rows, self.dtype)
+            self._rows = []
+        elif self._columns:
+            block = np.empty(self._held, self.dtype)
+            for name, parts in zip(self.dtype.names, zip(*self._columns)):
+                block[name] = np.concatenate(parts)
+            self._columns, self._held = [], 0
+        else:
+            return
+        with open(self.path, "ab") as out:
+            out.write(block.tobytes())
+        self.written += len(block)
 
     def rows(self) -> np.ndarray:
         self.flush()
-        if not self.count:
+        if not self.written:
             return np.zeros(0, self.dtype)
-        return np.memmap(self.path, self.dtype, mode="r", shape=(self.count,))
+        return np.memmap(self.path, self.dtype, mode="r", shape=(self.written,))
 
 
 def _blocks(rows: np.ndarray) -> Iterator[list]:
@@ -246,9 +249,7 @@ class Recorder:
         if spikes is not None:
             self.has_spike_record = True
             if len(spikes.t_us):
-                rows = np.empty(len(spikes.t_us), _SPIKE_DTYPE)
-                rows["t_us"], rows["population"], rows["neuron"] = spikes.t_us, spikes.population, spikes.neuron
-                self._spike_record.extend(rows)
+                self._spike_record.extend(spikes.t_us, spikes.population, spikes.neuron)
 
     def close(self) -> None:
         """Close the log and write out what the spools hold (they stay readable, and take rows still)."""

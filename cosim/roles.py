@@ -154,7 +154,7 @@ class BrainNode(_Busy):
 
     def _on_packet(self, _channel: str, packet: EventPacket) -> None:
         t = packet.utime + self.period_us + packet.dt_us.astype(np.int64)
-        events = Events(packet.x.astype(np.int32), packet.y.astype(np.int32), packet.polarity.astype(np.int32), t)
+        events = Events(packet.x, packet.y, packet.polarity, t)  # the brains take the packet's integer types
         self._pending.append(events if _in_order(t) else events.sorted())
 
     def _take(self, t0: int, t1: int) -> Events:

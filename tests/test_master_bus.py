@@ -35,15 +35,17 @@ def test_own_messages_arrive_as_published_and_foreign_ones_are_validated():
     stats = bus.stats["MOTOR"]
     own = motor_message(5000, 0, BrainOutput(0.3, 0.5, 1, 2, 40.0))
     foreign = motor_message(10000, 1, BrainOutput(0.2, -0.5, -1, 3, 10.0))
+    later = motor_message(15000, 2, BrainOutput(0.1, 0.0, 0, -1, 5.0))
     bus.publish("MOTOR", own)
     bus.lcm.publish("MOTOR", foreign.encode())       # published past the master's bus: decoded
     bus.lcm.publish("MOTOR", foreign.encode()[:-3])  # truncated: dropped and counted
-    bus.publish("MOTOR", own)                        # the same object again: bytes identical, still its own
-    bus.exchange(lambda: stats.received + stats.malformed >= 4, 1.0)
-    assert got[0] is own and got[2] is own
+    bus.publish("MOTOR", own)                        # the same object again: its own, a duplicate seq (dropped)
+    bus.publish("MOTOR", later)
+    bus.exchange(lambda: stats.received + stats.malformed >= 5, 1.0)
+    assert len(got) == 3 and got[0] is own and got[2] is later
     assert got[1] is not foreign and (got[1].utime, got[1].seq, got[1].yaw_rate) == (10000, 1, -0.5)
-    assert (stats.received, stats.malformed, stats.malformed_by_kind) == (3, 1, {"truncated": 1})
-    assert bus.published == 2
+    assert (stats.received, stats.duplicates, stats.malformed, stats.malformed_by_kind) == (4, 1, 1, {"truncated": 1})
+    assert bus.published == 3
     bus.close()
 
 

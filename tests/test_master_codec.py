@@ -1,5 +1,6 @@
-"""The numpy writer of NETWORK_ACTIVITY (one per step): the bytes of lcm-gen's encoder for any field types the
-brain node or a user may give, and the generated encoder's named errors where a value does not fit."""
+"""The writers of the messages sent every step (NETWORK_ACTIVITY with numpy, MOTOR and ROBOT_STATE with one
+struct): the bytes of lcm-gen's encoder for any field types the roles or a user may give, and the generated
+encoder's named errors where a value does not fit."""
 
 from __future__ import annotations
 
@@ -80,4 +81,25 @@ def test_arrays_that_disagree_with_their_counts_are_refused():
     msg = _message(np.random.default_rng(2), 4, 6, dtypes)
     msg.spike_dt_us = msg.spike_dt_us.astype(np.float64)
     with pytest.raises(EncodeError, match="spike_dt_us cannot be encoded as int32_t"):
+        lcm_codec.encode(msg)
+
+
+@pytest.mark.parametrize("lcm_type", [gapfinder.motor_command_t, gapfinder.robot_state_t])
+def test_scalar_messages_give_the_bytes_of_the_lcm_gen_encoder(lcm_type):
+    rng = np.random.default_rng(7)
+    bits = {"int8_t": 7, "int16_t": 15, "int32_t": 31, "int64_t": 63}
+    assert lcm_type in lcm_codec._WRITERS
+    for _ in range(200):
+        msg = lcm_type()
+        for name, typename in zip(lcm_type.__slots__, lcm_type.__typenames__):
+            if typename in bits:
+                value = int(rng.integers(-2**bits[typename], 2**bits[typename] - 1, endpoint=True))
+            elif typename == "boolean":
+                value = bool(rng.integers(0, 2))
+            else:
+                value = float(rng.choice([rng.normal(), np.inf, -0.0, np.nan, 1e308]))
+            setattr(msg, name, value)
+        assert lcm_codec.encode(msg) == msg.encode()
+    msg.utime = 2**63
+    with pytest.raises(EncodeError, match=rf"{lcm_type.__name__}.utime cannot be encoded as int64_t"):
         lcm_codec.encode(msg)

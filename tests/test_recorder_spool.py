@@ -96,22 +96,21 @@ def test_motor_rows_follow_a_dict_of_one_row_per_seq(recorder, monkeypatch):
     assert any(row[2] is None for row in reference.values()) and any(row[2] for row in reference.values())
 
 
-def test_spool_keeps_the_order_of_rows_and_arrays_across_blocks(tmp_path, monkeypatch):
+def test_spool_keeps_the_order_of_rows_across_blocks(tmp_path, monkeypatch):
     monkeypatch.setattr(rec_module, "SPOOL_ROWS", 10)
     dtype = np.dtype([("a", np.int64), ("b", np.float64)])
-    spool = Spool(tmp_path / ".s.spool", dtype)
-    expected = []
+    rows, columns = Spool(tmp_path / ".rows.spool", dtype), Spool(tmp_path / ".columns.spool", dtype)
+    expected_rows, expected_columns = [], []
     for k in range(30):
-        if k % 4 == 0:
-            rows = np.array([(100 * k + i, i / 3) for i in range(k % 7)], dtype)
-            spool.extend(rows)
-            expected.extend(rows.tolist())
-        else:
-            spool.append((k, k / 7))
-            expected.append((k, k / 7))
-        if k == 17:
-            assert spool.rows().tolist() == expected  # readable while rows keep coming
-    assert spool.rows().tolist() == expected and spool.count == len(expected)
+        rows.append((k, k / 7))
+        expected_rows.append((k, k / 7))
+        block = [(100 * k + i, i / 3) for i in range(k % 7)]
+        columns.extend(np.array([a for a, _ in block], np.int64), np.array([b for _, b in block]))
+        expected_columns.extend(block)
+        if k == 17:  # readable while rows keep coming
+            assert rows.rows().tolist() == expected_rows and columns.rows().tolist() == expected_columns
+    assert rows.rows().tolist() == expected_rows and rows.count == 30
+    assert columns.rows().tolist() == expected_columns and columns.count == len(expected_columns)
 
 
 def test_recording_memory_does_not_grow_with_the_run(recorder):
