@@ -1,7 +1,7 @@
 """Build, seed and run the libFuzzer targets of tests/fuzz (used by tests/test_hardening_fuzz.py and by hand).
 
     .venv/bin/python tests/fuzz/fuzzing.py short [--seconds 10]       # every target for a few seconds
-    .venv/bin/python tests/fuzz/fuzzing.py long [--runs 10000000] [--max-seconds S] [--targets A,B]
+    .venv/bin/python tests/fuzz/fuzzing.py long [--runs 10000000] [--max-seconds S] [--targets A,B] [--keep-going]
     .venv/bin/python tests/fuzz/fuzzing.py replay                     # the regression inputs only
 
 The targets are built in the sanitizer tree build-asan (clang, -DGF_SANITIZE=ON -DGF_FUZZ=ON). Seeds are written
@@ -221,10 +221,12 @@ class Result:
 
 
 def run(target: str, seconds: float | None = None, runs: int | None = None, tree: Path = TREE,
-        log_name: str = "fuzz", keep_corpus: bool = True) -> Result:
+        log_name: str = "fuzz", keep_corpus: bool = True, keep_going: bool = False) -> Result:
     """Fuzzes one target from its seeds (and, keep_corpus, the corpus of earlier long runs, which then grows)
     for `seconds` or until `runs` executions; libFuzzer stops at the first finding and writes it into the
-    artifacts folder. Without keep_corpus (the short runs) what it finds new is thrown away."""
+    artifacts folder. Without keep_corpus (the short runs) what it finds new is thrown away. keep_going fuzzes in
+    libFuzzer's fork mode, which writes every crash, timeout and out-of-memory and goes on (a target with a known,
+    not yet fixed finding still gets its hours)."""
     scratch = tempfile.TemporaryDirectory()
     corpus = corpus_dir(target, tree) if keep_corpus else Path(scratch.name)
     corpus.mkdir(parents=True, exist_ok=True)
@@ -241,6 +243,8 @@ def run(target: str, seconds: float | None = None, runs: int | None = None, tree
         argv.append(f"-max_total_time={int(seconds)}")
     if runs is not None:
         argv.append(f"-runs={runs}")
+    if keep_going:
+        argv += ["-fork=1", "-ignore_crashes=1", "-ignore_timeouts=1", "-ignore_ooms=1"]
     began = time.monotonic()
     with open(log, "w") as out:
         proc = subprocess.run(argv, env=environment(target), stdout=out, stderr=subprocess.STDOUT)
@@ -249,7 +253,8 @@ def run(target: str, seconds: float | None = None, runs: int | None = None, tree
     text = log.read_text(errors="replace")
     done = re.findall(r"Done (\d+) runs in", text)
     stats = re.findall(r"stat::number_of_executed_units: (\d+)", text)
-    executions = int(done[-1]) if done else int(stats[-1]) if stats else 0
+    forked = re.findall(r"^#(\d+): cov: ", text, re.MULTILINE)  # fork mode: the status line of all jobs
+    executions = int(done[-1]) if done else int(stats[-1]) if stats else int(forked[-1]) if forked else 0
     findings = sorted(p for p in set(artifacts.iterdir()) - before if not p.name.startswith("slow-unit-"))
     return Result(target, executions, secs, proc.returncode, findings, log)
 
@@ -277,6 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--runs", type=int, default=10_000_000, help="long: executions per target")
     parser.add_argument("--max-seconds", type=float, default=None, help="long: stop a target after this long")
     parser.add_argument("--targets", default=",".join(TARGETS), help="comma-separated subset of the targets")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="long: record every finding and go on (libFuzzer fork mode) instead of stopping at the first")
     args = parser.parse_args(argv)
     targets = [t for t in args.targets.split(",") if t]
     unknown = set(targets) - set(TARGETS)
@@ -298,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.mode == "short":
             result = run(target, seconds=args.seconds, log_name="short", keep_corpus=False)
         else:
-            result = run(target, seconds=args.max_seconds, runs=args.runs, log_name="long")
+            result = run(target, seconds=args.max_seconds, runs=args.runs, log_name="long", keep_going=args.keep_going)
         print(f"{target}: {result.executions} executions in {result.seconds:.0f} s, exit {result.returncode}, "
               f"findings {[str(p) for p in result.findings]}, log {result.log}", flush=True)
         failed |= not result.ok
