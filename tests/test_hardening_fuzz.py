@@ -3,6 +3,7 @@ and the seed corpus made from a recorded distributed run (tests/fuzz/fuzzing.py,
 
 from __future__ import annotations
 
+import subprocess
 
 import pytest
 
@@ -25,6 +26,16 @@ def test_regression_inputs_of_earlier_findings_pass(seeded):
         assert proc.returncode == 0, f"{target}: {proc.stdout[-2000:]}{proc.stderr[-4000:]}"
         replayed += len(fuzzing.regressions(target))
     assert replayed >= 5  # two LCM decoder findings, the FMI 3.0 Configuration Mode read, two FMU state times
+
+
+def test_model_cache_of_the_targets_keeps_use_after_free_and_leaks_visible(seeded):
+    program = str(fuzzing.binary(fuzzing.CACHE_CHECK))
+    normal = subprocess.run([program, "exit"], capture_output=True, text=True, env=fuzzing.environment(""))
+    assert normal.returncode == 0, normal.stdout + normal.stderr[-3000:]  # no leak report for the cached models
+    assert normal.stdout.count("PASS") == 3 and "FAIL" not in normal.stdout, normal.stdout
+    misuse = subprocess.run([program], capture_output=True, text=True, env=fuzzing.environment(""))
+    assert misuse.returncode != 0 and "using the freed model now" in misuse.stdout
+    assert "AddressSanitizer: use-after-poison" in misuse.stderr and "in gf_neuron_count" in misuse.stderr
 
 
 def test_lcm_seeds_hold_every_channel_of_a_recorded_run(seeded):

@@ -61,6 +61,14 @@ target_include_directories(fuzz_lcm_decode PRIVATE ${CMAKE_BINARY_DIR}/lcm/c)
 target_link_libraries(fuzz_lcm_decode PRIVATE lcm)
 target_compile_options(fuzz_lcm_decode PRIVATE -fno-sanitize=nonnull-attribute)
 
+# The model cache keeps what the sanitizers see (run by tests/test_hardening_fuzz.py).
+add_executable(gf_model_cache_check gf_model_cache_check.c gf_fuzz_model_cache.c ${GF_SNN_SOURCES})
+target_include_directories(gf_model_cache_check PRIVATE ${GF_SNN_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/controller_c/src)
+target_compile_options(gf_model_cache_check PRIVATE -g -fno-omit-frame-pointer -fsanitize=address,undefined)
+target_link_options(gf_model_cache_check PRIVATE -fsanitize=address,undefined
+                    -Wl,--wrap=gf_model_create,--wrap=gf_model_free)
+target_link_libraries(gf_model_cache_check PRIVATE m)
+
 # Regression program of a state-image finding (a crafted image, not a stored one: FMU states are ~0.7 MB).
 add_executable(gf_state_regression gf_state_regression.c ${GF_SNN_SOURCES})
 target_include_directories(gf_state_regression PRIVATE ${GF_SNN_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/controller_c/src)
