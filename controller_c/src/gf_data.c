@@ -361,6 +361,18 @@ gf_status gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buf
   return (s.bad || s.pos != gf_state_size(model)) ? GF_ERR_SIZE : GF_OK;
 }
 
+int64_t gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size) {
+  if (!model || !buffer || size != gf_state_size(model)) return -1;
+  io s = {.in = buffer, .size = size, .load = 1};
+  for (int i = 0; i < 4; ++i)
+    if ((uint8_t)xfer(&s, magic[i], 1) != magic[i]) return -1;
+  if (xfer(&s, GF_STATE_VERSION, 4) != GF_STATE_VERSION || xfer(&s, fingerprint(model), 8) != fingerprint(model))
+    return -1;
+  int64_t unused = 0;
+  const int64_t step = xi64(&s, &unused, 0, INT64_MAX / 4 / GF_STEP_US); /* a check pass: returns, stores nothing */
+  return s.bad ? -1 : step * GF_STEP_US;
+}
+
 gf_status gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
                         size_t msg_len) {
   if (!model || !data || !buffer) return GF_ERR_ARG;

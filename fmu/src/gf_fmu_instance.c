@@ -489,6 +489,9 @@ gf_fmu_status gf_fmu_set_field(gf_fmu *fmu, const gf_fmu_var *var, const int32_t
 
 double gf_fmu_time(const gf_fmu *fmu) { return (double)fmu->time_us * 1e-6; }
 
+/* The longest simulated span after the start time (us): the core's time stays far from int64 overflow. */
+#define GF_FMU_MAX_SPAN_US 1.0e18
+
 /* Communication points are kept in integer microseconds (nearest). */
 static int to_us(double seconds, int64_t *us) {
   if (!isfinite(seconds) || fabs(seconds) > 9.0e12) return 0;
@@ -528,6 +531,9 @@ gf_fmu_status gf_fmu_do_step(gf_fmu *fmu, double communication_point, double ste
                      gf_fmu_time(fmu));
   if (t1 <= t0)
     return LOG_ERROR(fmu, "communicationStepSize = %.17g s must be at least 1 us", step_size);
+  if ((double)t1 - (double)fmu->start_us > GF_FMU_MAX_SPAN_US)
+    return LOG_ERROR(fmu, "communicationStepSize = %.17g s would end more than %.3g s after the start time",
+                     step_size, GF_FMU_MAX_SPAN_US * 1e-6);
   int64_t span = t1 - t0;
   int64_t core_t0 = t0 - fmu->start_us;
   for (int32_t k = 0; k < fmu->count; k++) {
@@ -683,6 +689,15 @@ static gf_fmu_status parse_state(gf_fmu *fmu, const uint8_t *buffer, size_t size
   if (!c.ok || s->core_size != gf_state_size(fmu->model) || s->core_at + s->core_size != size)
     return LOG_ERROR(fmu, "serialized FMU state has %zu bytes, expected %zu", size,
                      header_size(s->count) + gf_state_size(fmu->model));
+  /* the FMU's times must be what its doStep calls can have made: within the range of communication points, and
+   * the core at floor((time - start) / 0.1 ms) */
+  const int64_t core_us = gf_state_time_us(fmu->model, buffer + s->core_at, s->core_size);
+  const int64_t limit = (int64_t)9.0e18;
+  if (core_us < 0 || s->start_us < -limit || s->start_us > limit || s->time_us < s->start_us ||
+      s->time_us > limit || (double)s->time_us - (double)s->start_us > GF_FMU_MAX_SPAN_US ||
+      s->time_us - s->start_us - core_us < 0 || s->time_us - s->start_us - core_us >= GF_STEP_US)
+    return LOG_ERROR(fmu, "serialized FMU state has inconsistent times: start %" PRId64 " us, time %" PRId64
+                     " us, SNN core at %" PRId64 " us", s->start_us, s->time_us, core_us);
   return GF_FMU_OK;
 }
 

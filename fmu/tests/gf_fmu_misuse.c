@@ -780,6 +780,18 @@ static void state3(void) {
     CHECK(step3(b, k * H, H, &e, &restored[k - HALF]), "step %d in the fresh instance: %s", k, log.message);
   }
   CHECK(same(first, restored, HALF), "continuation after deserialization differs");
+  /* the wrapper's start time (bytes 24..31) no longer fits the core's time: refused with a message */
+  {
+    uint8_t *shifted = malloc(size);
+    fmi3FMUState u = NULL;
+    CHECK(shifted != NULL, "malloc");
+    memcpy(shifted, bytes, size);
+    shifted[29] ^= 0x40; /* start_us changed by 2^46 us */
+    log.message[0] = 0;
+    CHECK(fmi3DeserializeFMUState(b, shifted, size, &u) == fmi3Error && strstr(log.message, "inconsistent times"),
+          "a state with a shifted start time: %s", log.message);
+    free(shifted);
+  }
   /* a state set before initialization is kept through it (its time counts, not startTime) */
   {
     fmi3Instance early = new3(&log, token);

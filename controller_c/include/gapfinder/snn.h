@@ -165,6 +165,9 @@ size_t gf_state_size(const gf_model *model);
 gf_status gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size);
 gf_status gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size,
                         char *msg, size_t msg_len);
+/* The simulated time [us] a state image of this model holds (its header only: size, format, version,
+ * configuration), or -1 if it is not one; gf_state_load still checks the whole image. */
+int64_t gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size);
 
 #ifdef __cplusplus
 }
