@@ -15,7 +15,7 @@ import shutil
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from fmpy.fmi1 import FMICallException
@@ -33,11 +33,11 @@ FMI2_CAPACITY = 1000  # FMI 2.0 has no arrays: the FMU has 1000 scalar inputs pe
 # FMI 3.0 spike list per 5 ms of step: the densest 5 ms measured fire 11 356 spikes (all populations, reference
 # gratings), closed-loop clutter at most 2 740; the FMU takes up to 65536
 SPIKE_LIST_PER_5MS, SPIKE_LIST_MAX = 16384, 65536
+FMI_WARNING = 1  # fmi2Warning = fmi3Warning: a worse status is a failed call
 
 
-@dataclass(frozen=True)
-class BrainOutput:
-    """The SNN's motor read-out at a communication point."""
+class BrainOutput(NamedTuple):
+    """The SNN's motor read-out at a communication point (a tuple: made every step)."""
 
     forward_velocity: float  # [m/s]
     yaw_rate: float          # [rad/s], positive = left
@@ -85,8 +85,7 @@ def no_events() -> Events:
     return Events(np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros(0, np.int64))
 
 
-@dataclass(frozen=True)
-class Spikes:
+class Spikes(NamedTuple):
     """Spikes recorded during one interval: absolute time [us], population index, neuron index."""
 
     t_us: np.ndarray
@@ -156,6 +155,8 @@ def _splits(t0: int, t1: int, events: Events, capacity: int) -> list[tuple[int, 
 def _merge(outputs: list[BrainOutput]) -> BrainOutput:
     """One output for a split interval: the last read-out, with the last winner any piece had."""
     last = outputs[-1]
+    if len(outputs) == 1:
+        return last
     winner = next((o.winner for o in reversed(outputs) if o.winner >= 0), -1)
     return BrainOutput(last.forward_velocity, last.yaw_rate, last.turning, winner, last.ofi_rate_hz)
 
@@ -258,27 +259,26 @@ class FmuBrain:
         return out
 
     def _prepare_io(self) -> None:
-        # Every per-step FMI call goes to FMPy's checked function with value references and value buffers made
-        # once (FMPy's convenience getters build both from Python lists on every call).
+        # Every per-step FMI call goes to the FMU's C function as FMPy loaded it (its argument types set), with
+        # value references and value buffers made once and the status checked as FMPy checks it (FMPy's
+        # convenience getters build both from Python lists on every call, and its wrappers add a Python layer).
         fields = ("events.count", "events.x", "events.y", "events.polarity", "events.t_us")
         if self._fmi3:
             # count and the four arrays in one fmi3SetInt32: [count, x[capacity], y[..], polarity[..], t_us[..]]
             self._input_vrs = np.array([self._vr(f) for f in fields], np.uint32)
             self._inputs = np.zeros(1 + 4 * self.capacity, np.int32)
             self._fields = self._inputs[1:].reshape(4, self.capacity)
-            self._set_inputs = self._call_with(self.fmu.fmi3SetInt32, self._input_vrs, self._inputs, sized=True)
-            self._set_count = self._call_with(self.fmu.fmi3SetInt32, self._input_vrs[:1], self._inputs[:1],
-                                              sized=True)
+            self._set_inputs = self._call_with("fmi3SetInt32", self._input_vrs, self._inputs, sized=True)
+            self._set_count = self._call_with("fmi3SetInt32", self._input_vrs[:1], self._inputs[:1], sized=True)
         else:
             # FMI 2.0: scalar inputs events.x[1].. ; their value references, field by field
             self._count_vr = np.array([self._vr("events.count")], np.uint32)
             self._count = np.zeros(1, np.int32)
-            self._set_count = self._call_with(self.fmu.fmi2SetInteger, self._count_vr, self._count, sized=False)
+            self._set_count = self._call_with("fmi2SetInteger", self._count_vr, self._count, sized=False)
             self._scalar_vrs = np.array([[self._vr(f"{f}[{i + 1}]") for i in range(self.capacity)]
                                          for f in fields[1:]], np.uint32)
-        get_real, get_int, get_spikes = ((self.fmu.fmi3GetFloat64, self.fmu.fmi3GetInt32, self.fmu.fmi3GetUInt32)
-                                         if self._fmi3 else
-                                         (self.fmu.fmi2GetReal, self.fmu.fmi2GetInteger, self.fmu.fmi2GetInteger))
+        get_real, get_int, get_spikes = (("fmi3GetFloat64", "fmi3GetInt32", "fmi3GetUInt32") if self._fmi3 else
+                                         ("fmi2GetReal", "fmi2GetInteger", "fmi2GetInteger"))
         self._reals = np.zeros(3, np.float64)  # forward_velocity, yaw_rate, ofi_rate
         self._ints = np.zeros(2, np.int32)  # turning, winner
         self._spike_values = np.zeros(len(self.populations), np.uint32 if self._fmi3 else np.int32)
@@ -290,18 +290,22 @@ class FmuBrain:
         self._get_spikes = self._call_with(get_spikes, np.array([self._vr(f"spikes.{p}") for p in self.populations],
                                                                 np.uint32), self._spike_values, sized=self._fmi3)
         self._counts = np.zeros(len(self.populations), np.int64)
+        self._step = self._checked("fmi3DoStep" if self._fmi3 else "fmi2DoStep")
+        self._step_refs: list = []
         if self._fmi3:  # the four output flags of fmi3DoStep, passed by reference
             from fmpy.fmi3 import fmi3Boolean, fmi3Float64
 
             self._step_flags = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
             self._step_refs = [ctypes.byref(flag) for flag in self._step_flags]
+        else:
+            self._set_scalars = self._checked("fmi2SetInteger")
         if self.spike_list:  # [count, lost], [population[n], neuron[n]], t_us[n]
             self._list_head = np.zeros(2, np.uint32)
             self._list_ids = np.zeros((2, self.spike_list), np.uint32)
             self._list_t = np.zeros(self.spike_list, np.int32)
-            get = [(self.fmu.fmi3GetUInt32, ("spikes.list_count", "spikes.list_lost"), self._list_head),
-                   (self.fmu.fmi3GetUInt32, ("spikes.list_population", "spikes.list_neuron"), self._list_ids),
-                   (self.fmu.fmi3GetInt32, ("spikes.list_t_us",), self._list_t)]
+            get = [("fmi3GetUInt32", ("spikes.list_count", "spikes.list_lost"), self._list_head),
+                   ("fmi3GetUInt32", ("spikes.list_population", "spikes.list_neuron"), self._list_ids),
+                   ("fmi3GetInt32", ("spikes.list_t_us",), self._list_t)]
             self._get_list = [self._call_with(f, np.array([self._vr(n) for n in names], np.uint32), buf, sized=True)
                               for f, names, buf in get]
             # the list numbers a population p by its counter spikes.<population>, value reference 100 + p
@@ -310,13 +314,25 @@ class FmuBrain:
             self._list_population = np.array([self.populations.index(name) if name in self.populations else -1
                                               for _, name in counters], np.int32)
 
-    def _call_with(self, function, vrs: np.ndarray, values: np.ndarray, sized: bool):
-        """function(component, vrs, nvr, values[, nValues]) with the buffers' pointers taken once (`sized`: the
+    def _checked(self, name: str, *fixed: object):
+        """The FMU's FMI function `name` as FMPy loaded it (ctypes, argument types set), called with the `fixed`
+        arguments first; a status worse than a warning raises FMICallException as FMPy's wrappers do."""
+        function = getattr(self.fmu.dll, name)
+
+        def call(*args: object) -> None:
+            status = function(*fixed, *args)
+            if status > FMI_WARNING:
+                raise FMICallException(function=name, status=status)
+
+        return call
+
+    def _call_with(self, name: str, vrs: np.ndarray, values: np.ndarray, sized: bool):
+        """name(component, vrs, nvr, values[, nValues]) with the buffers' pointers taken once (`sized`: the
         FMI 3.0 signature, which also passes the number of values). The buffers must stay allocated."""
         ctype = np.ctypeslib.as_ctypes_type(values.dtype)
         args = [self.fmu.component, vrs.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)), len(vrs),
                 values.ctypes.data_as(ctypes.POINTER(ctype))] + ([values.size] if sized else [])
-        return lambda: function(*args)
+        return self._checked(name, *args)
 
     # -- stepping -------------------------------------------------------------------------------------------
     def _push(self, t0: int, events: Events) -> None:
@@ -336,14 +352,11 @@ class FmuBrain:
         if n:
             vrs = np.ascontiguousarray(self._scalar_vrs[:, :n]).reshape(-1)
             values = np.concatenate([events.x, events.y, events.polarity, events.t_us - t0]).astype(np.int32)
-            self.fmu.fmi2SetInteger(self.fmu.component, vrs.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
-                                    len(vrs), values.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)))
+            self._set_scalars(self.fmu.component, vrs.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)), len(vrs),
+                              values.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)))
 
     def _do_step(self, a_us: int, b_us: int) -> None:
-        if self._fmi3:
-            self.fmu.fmi3DoStep(self.fmu.component, a_us / 1e6, (b_us - a_us) / 1e6, True, *self._step_refs)
-        else:
-            self.fmu.fmi2DoStep(self.fmu.component, a_us / 1e6, (b_us - a_us) / 1e6, True)
+        self._step(self.fmu.component, a_us / 1e6, (b_us - a_us) / 1e6, True, *self._step_refs)
 
     def _read(self) -> BrainOutput:
         self._get_reals()
@@ -370,7 +383,7 @@ class FmuBrain:
         except FMICallException as err:  # the FMU logged why; the run stops with one line naming the call
             raise RuntimeError(f"{self.path.name} at t = {t0_us} us: {err}") from None
         if self.spike_list:
-            self._spikes = Spikes(*(np.concatenate(parts) for parts in zip(*listed)))
+            self._spikes = Spikes(*listed[0]) if len(listed) == 1 else Spikes(*map(np.concatenate, zip(*listed)))
         return _merge(outputs)
 
     def _read_list(self, t0_us: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -175,8 +175,6 @@ def _check_counts(msg: Any) -> None:
 
 def encode(msg: Any) -> bytes:
     """Bytes of an EventPacket or of a generated-class instance, with counts checked against array lengths."""
-    if isinstance(msg, EventPacket):
-        return encode_event_packet(msg)
     writer = _WRITERS.get(type(msg))
     if writer is not None:
         data = writer(msg)
@@ -216,8 +214,6 @@ def _field_that_fails(msg: Any) -> str | None:
 
 _ACTIVITY_FINGERPRINT = gapfinder.network_activity_t._get_packed_fingerprint()
 _ACTIVITY_HEADER = struct.Struct(">8sqqqh")  # fingerprint, utime_start, utime_end, seq, num_populations
-_INT32 = struct.Struct(">i")
-_ACTIVITY_SPIKES = (("spike_population", "h"), ("spike_neuron", "i"), ("spike_dt_us", "i"))
 _PACKED_MAX = 256  # longer numpy arrays are converted by numpy, shorter ones (and sequences) packed by struct
 
 
@@ -227,31 +223,35 @@ def _strings(names: tuple[str, ...]) -> bytes:
     return b"".join(struct.pack(">I", len(raw) + 1) + raw + b"\0" for raw in (name.encode("utf-8") for name in names))
 
 
-def _ints(values: Any, count: int, code: str) -> bytes:
-    """`count` integers as big-endian struct `code`. struct checks each value's type and range as lcm-gen's
-    encoder does; a long numpy array is checked and converted by numpy (ValueError if it does not fit)."""
-    if len(values) != count:
-        raise ValueError(f"{len(values)} values, expected {count}")
-    if count > _PACKED_MAX and type(values) is np.ndarray:
-        wire = np.dtype(">" + code)
-        info = np.iinfo(wire)
-        if values.dtype.kind not in "iu" or values.min() < info.min or values.max() > info.max:
-            raise ValueError("values do not fit")
-        return values.astype(wire).tobytes()
-    return struct.pack(f">{count}{code}", *(values.tolist() if type(values) is np.ndarray else values))
+def _listed(values: Any) -> Any:
+    return values.tolist() if type(values) is np.ndarray else values
+
+
+def _converted(values: Any, wire: str) -> bytes:
+    """A long integer array as the big-endian wire type, checked and converted by numpy."""
+    values = np.asarray(values)
+    info = np.iinfo(wire)
+    if values.dtype.kind not in "iu" or values.min() < info.min or values.max() > info.max:
+        raise ValueError(f"values do not fit {wire}")
+    return values.astype(wire).tobytes()
 
 
 def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
-    """The message's bytes, or None when a field needs the generated encoder's checks (which name it)."""
+    """The message's bytes, or None when a field needs the generated encoder's checks (which name it). struct
+    packs the values and checks each one's type and range as lcm-gen's encoder does; numpy converts spike lists
+    longer than _PACKED_MAX."""
     try:
         n, m = msg.num_populations, msg.num_spikes
         names = tuple(msg.population)
-        if len(names) != n:
+        counts, population, neuron, dt = msg.spike_count, msg.spike_population, msg.spike_neuron, msg.spike_dt_us
+        if not (len(names) == len(counts) == n and len(population) == len(neuron) == len(dt) == m):
             return None
-        parts = [_ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n),
-                 _strings(names), _ints(msg.spike_count, n, "i"), _INT32.pack(m)]
-        parts += [_ints(getattr(msg, name), m, code) for name, code in _ACTIVITY_SPIKES]
-        return b"".join(parts)
+        head = _ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n)
+        if m > _PACKED_MAX:
+            return b"".join((head, _strings(names), struct.pack(f">{n}ii", *_listed(counts), m),
+                             _converted(population, ">i2"), _converted(neuron, ">i4"), _converted(dt, ">i4")))
+        return b"".join((head, _strings(names), struct.pack(f">{n}ii{m}h{m}i{m}i", *_listed(counts), m,
+                                                            *_listed(population), *_listed(neuron), *_listed(dt))))
     except (struct.error, TypeError, ValueError, AttributeError):
         return None
 
@@ -290,6 +290,8 @@ _EVENT_SCALARS = (("utime", "int64_t"), ("seq", "int64_t"), ("sensor_id", "int16
                   ("height", "int16_t"), ("dropped", "int32_t"))
 _EVENT_ARRAYS = (("x", np.int16, ">i2"), ("y", np.int16, ">i2"), ("polarity", np.int8, ">i1"),
                  ("dt_us", np.int32, ">i4"))
+_EVENT_DTYPES = tuple(np.dtype(dtype) for _, dtype, _ in _EVENT_ARRAYS)
+_event_arrays = operator.attrgetter(*(name for name, _, _ in _EVENT_ARRAYS))
 
 
 def _empty(dtype: type) -> np.ndarray:
@@ -339,8 +341,12 @@ def _wire_array(packet: EventPacket, name: str, dtype: type, count: int) -> np.n
 
 
 def encode_event_packet(packet: EventPacket) -> bytes:
-    count = packet.count
-    arrays = [_wire_array(packet, name, dtype, count) for name, dtype, _ in _EVENT_ARRAYS]
+    arrays = x, y, polarity, dt_us = _event_arrays(packet)
+    count = len(x)
+    if not (type(x) is type(y) is type(polarity) is type(dt_us) is np.ndarray and x.ndim == 1
+            and (x.dtype, y.dtype, polarity.dtype, dt_us.dtype) == _EVENT_DTYPES
+            and x.shape == y.shape == polarity.shape == dt_us.shape):  # other types: checked, then converted
+        x, y, polarity, dt_us = (_wire_array(packet, name, dtype, count) for name, dtype, _ in _EVENT_ARRAYS)
     try:
         header = _EVENT_HEADER.pack(_EVENT_FINGERPRINT, packet.utime, packet.seq, packet.sensor_id,
                                     packet.width, packet.height, count, packet.dropped)
@@ -352,8 +358,11 @@ def encode_event_packet(packet: EventPacket) -> bytes:
                 raise EncodeError(f"event_packet_t.{name} cannot be encoded as {typename} "
                                   f"(got {getattr(packet, name)!r})") from None
         raise EncodeError(f"event_packet_t.count = {count} does not fit int32") from None
-    return b"".join([header] + [a.astype(wire, copy=False).tobytes()
-                                for a, (_, _, wire) in zip(arrays, _EVENT_ARRAYS)])
+    return b"".join((header, x.astype(">i2").tobytes(), y.astype(">i2").tobytes(), polarity.astype(np.int8).tobytes(),
+                     dt_us.astype(">i4").tobytes()))
+
+
+_WRITERS[EventPacket] = encode_event_packet
 
 
 def decode_event_packet(data: bytes) -> EventPacket:

@@ -18,6 +18,7 @@ the first command arrives the robot holds the brain's initial read-out (its stat
 from __future__ import annotations
 
 import json
+import operator
 import struct
 import time
 from collections import deque
@@ -48,6 +49,8 @@ _UTIME = struct.Struct(">q")
 _UTIME_AT = 8
 # event packets remembered for a re-send: 1.28 s of camera frames, more than the relay's longest delay
 RESENT_PACKETS = 256
+# what must be unchanged for a re-send: the header fields after utime (equal), the arrays (the same objects)
+_PACKET_FIELDS = operator.attrgetter("seq", "sensor_id", "width", "height", "dropped", "x", "y", "polarity", "dt_us")
 
 
 class CountingBus(Bus):
@@ -65,7 +68,7 @@ class CountingBus(Bus):
         self.published = 0
         self.memq = self.url.startswith("memq://")
         self._sent: deque[tuple[str, bytes, object]] = deque()  # published on memq, not yet back
-        # the last RESENT_PACKETS event packets this bus has sent: id -> (packet, bytes, header, arrays)
+        # the last RESENT_PACKETS event packets this bus has sent: id -> (packet, bytes, _PACKET_FIELDS)
         self._packets: dict[int, tuple] = {}
         # memq: one LCM subscription takes every packet and hands it to the subscribers of its channel (in the
         # order they subscribed), with the published message if the packet is one of this bus's own
@@ -83,30 +86,27 @@ class CountingBus(Bus):
     def _encode(self, packet: lcm_codec.EventPacket) -> bytes:
         """An event packet sent again with only its utime changed (the relay's EVENTS_DELAYED) is the bytes it was
         sent with, with the new utime written in; anything else is encoded anew."""
-        header = (packet.seq, packet.sensor_id, packet.width, packet.height, packet.dropped)
-        arrays = (packet.x, packet.y, packet.polarity, packet.dt_us)
+        fields = _PACKET_FIELDS(packet)
         packets = self._packets
         sent = packets.pop(id(packet), None)  # the entry holds the packet, so its id is not reused meanwhile
         data = None
-        if sent is not None and sent[2] == header and all(a is b for a, b in zip(sent[3], arrays)):
+        if sent is not None and sent[2][:5] == fields[:5] and all(map(operator.is_, sent[2][5:], fields[5:])):
             try:
                 data = b"".join((sent[1][:_UTIME_AT], _UTIME.pack(packet.utime), sent[1][_UTIME_AT + _UTIME.size:]))
             except struct.error:
                 pass  # out of range: the codec names the field
         if data is None:
             data = lcm_codec.encode(packet)
-        packets[id(packet)] = (packet, data, header, arrays)
+        packets[id(packet)] = (packet, data, fields)
         if len(packets) > RESENT_PACKETS:  # the oldest (lost at the relay, or never sent again) goes
             del packets[next(iter(packets))]
         return data
 
     def _on_any(self, channel: str, data: bytes) -> None:
-        routes = self._routes.get(channel)
         sent = self._sent
-        own = sent.popleft()[2] if sent and sent[0][0] == channel and sent[0][1] == data else None
-        if routes:
-            for deliver in routes:
-                deliver(channel, data, own)
+        own = sent.popleft()[2] if sent and sent[0][:2] == (channel, data) else None
+        for deliver in self._routes.get(channel, ()):
+            deliver(channel, data, own)
 
     def subscribe(self, channel: str, message_type: type, handler: Handler, source: str | None = None,
                   first_seq: int | None = None) -> ChannelStats:
@@ -247,11 +247,14 @@ class Master:
                          "obstacles": self.world.layout.obstacle_count,
                          "density_true": _finite(self.world.density_true)}
 
+    def _all_back(self) -> bool:
+        return self.recorder.logged >= self.bus.published
+
     def _exchange(self, clock_us: int) -> None:
         """Deliver every message published so far; fail if the bus loses one."""
         self.recorder.clock_us = clock_us
         bus = self.bus
-        if not bus.exchange(lambda: self.recorder.logged >= bus.published, EXCHANGE_TIMEOUT_S):
+        if not bus.exchange(self._all_back, EXCHANGE_TIMEOUT_S):
             raise RuntimeError(f"LCM bus {bus.url}: {bus.published - self.recorder.logged} of {bus.published} "
                                f"messages did not come back within {EXCHANGE_TIMEOUT_S:g} s")
 

@@ -24,6 +24,7 @@ from cosim.lcm_bus import Bus
 from cosim.lcm_codec import EventPacket
 
 StateHook = Callable[[object], None]
+_wall, _cpu = time.perf_counter, time.thread_time
 
 
 def packet_of(frame: object) -> EventPacket:
@@ -54,12 +55,12 @@ class _Busy:
         self._began = (0.0, 0.0)
 
     def _start(self) -> None:
-        self._began = (time.perf_counter(), time.thread_time())
+        self._began = (_wall(), _cpu())
 
     def _stop(self) -> None:
         wall, cpu = self._began
-        self.busy_s += time.perf_counter() - wall
-        self.busy_cpu_s += time.thread_time() - cpu
+        self.busy_s += _wall() - wall
+        self.busy_cpu_s += _cpu() - cpu
 
 
 class WorldNode(_Busy):
@@ -87,9 +88,13 @@ class WorldNode(_Busy):
         self.world.apply_command(forward_velocity, yaw_rate)
 
     def sample(self) -> None:
+        """Publish the robot's state now (ROBOT_STATE) and hand it to on_sample."""
         self._start()
         state = self.world.state()
         self._stop()
+        self._publish_state(state)
+
+    def _publish_state(self, state: object) -> None:
         msg = gapfinder.robot_state_t()
         msg.utime, msg.seq = state.t_us, self._state_seq
         msg.x, msg.y, msg.yaw = state.x, state.y, state.yaw
@@ -123,13 +128,15 @@ class WorldNode(_Busy):
                 target = min(target, int(self._commands[0].utime))
             self._start()
             frames = world.advance(target)
+            # a state sample at every frame time and at the outcome, timed with the world's step
+            state = world.state() if world.t_us % self.period_us == 0 or world.outcome is not None else None
             self._stop()
             for frame in frames:
                 self.bus.publish(channels.EVENTS, packet_of(frame))
                 if self._on_frame:
                     self._on_frame(frame)
-            if world.t_us % self.period_us == 0 or world.outcome is not None:
-                self.sample()
+            if state is not None:
+                self._publish_state(state)
 
 
 class BrainNode(_Busy):

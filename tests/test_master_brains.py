@@ -25,10 +25,10 @@ def _burst_events(steps: int, per_step: int, seed: int = 0) -> list[Events]:
 
 
 def _drive(brain, inputs: list[Events]) -> list[tuple]:
-    trace = [tuple(vars(brain.initial_output()).values())]
+    trace = [tuple(brain.initial_output())]
     for k, events in enumerate(inputs):
         out = brain.step(k * STEP_US, (k + 1) * STEP_US, events)
-        trace.append((*vars(out).values(), *brain.spike_counts().tolist()))
+        trace.append((*out, *brain.spike_counts().tolist()))
     brain.close()
     return trace
 

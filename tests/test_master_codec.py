@@ -60,12 +60,13 @@ def test_the_vectors_with_numpy_arrays():
         assert lcm_codec.encode(msg) == vector.data, vector.name
 
 
+@pytest.mark.parametrize("spikes", [6, 1000], ids=["packed", "converted"])
 @pytest.mark.parametrize("field, value, wire", [
     ("spike_count", 2**31, "int32_t"), ("spike_population", 40000, "int16_t"), ("spike_dt_us", -2**31 - 1, "int32_t"),
 ])
-def test_a_value_out_of_range_names_the_field(field, value, wire):
+def test_a_value_out_of_range_names_the_field(field, value, wire, spikes):
     dtypes = {"spike_count": np.int64, "spike_population": np.int32, "spike_neuron": np.int32, "spike_dt_us": np.int64}
-    msg = _message(np.random.default_rng(1), 4, 6, dtypes)
+    msg = _message(np.random.default_rng(1), 4, spikes, dtypes)
     array = getattr(msg, field)
     array[2] = value
     with pytest.raises(EncodeError, match=rf"network_activity_t.{field} cannot be encoded as {wire} \(got {value}\)"):
