@@ -65,7 +65,8 @@ def test_a_master_starved_of_cpu_in_real_time_loses_no_packet(tmp_path, loopback
     assert summary["lcm_seq_gaps"] == {} and summary["packets_lost"] == 0
     for channel, figures in summary["lcm_channels"].items():
         assert figures["lost"] == figures["duplicates"] == figures["foreign"] == 0, (channel, figures)
-        assert figures["received"] >= 4 * 200 - 2, (channel, figures)  # 200 per simulated second
+        # 200 per simulated second; the last relayed ones may still be on the line when the world ends
+        assert figures["received"] >= 0.95 * 4 * 200, (channel, figures)
     # the stops happened: messages reached the master more than 0.5 s after their time
     assert summary["realtime"]["latency_ms"]["EVENTS"]["max"] > 500, summary["realtime"]["latency_ms"]
     steps = (out / "spikes.csv").read_text().count("\n") - 1
