@@ -44,6 +44,9 @@
 
 enum { BN_JOIN = -3, BN_START = -1, BN_STOP = -2, BN_FREE = -4 };
 enum { BN_RECORD_CHUNK_US = 5000, BN_POLL_MS = 50, BN_TEXT = 4096, BN_ID = 256, BN_MAX_PARAMS = 64 };
+/* Messages a subscription holds while the node is busy (LCM's default, 30, is 0.15 s of camera frames; the same
+ * figure as cosim.lcm_bus.QUEUE_CAPACITY). */
+enum { BN_QUEUE_CAPACITY = 2000 };
 static const double BN_HEARTBEAT_S = 0.1; /* real-time mode: how often the node says where it is */
 /* event_packet_t on the wire: header (fingerprint .. dropped) and bytes per event; count follows fingerprint,
  * utime, seq, sensor_id, width and height */
@@ -641,6 +644,13 @@ static int bn_open(bn_node *n, const bn_options *o) {
     n->sub_events = lcm_subscribe(n->lcm, BN_CH_EVENTS, bn_on_events, n);
     n->sub_request = gapfinder_step_request_t_subscribe(n->lcm, BN_CH_REQUEST, bn_on_request, n);
     n->sub_ack = gapfinder_step_ack_t_subscribe(n->lcm, BN_CH_ACK, bn_on_ack, n);
+    if (!n->sub_events || !n->sub_request || !n->sub_ack) {
+        fprintf(stderr, "gf_brain_node: error: cannot subscribe on LCM URL '%s'\n", o->url ? o->url : "(default)");
+        return 1;
+    }
+    lcm_subscription_set_queue_capacity(n->sub_events, BN_QUEUE_CAPACITY);
+    gapfinder_step_request_t_subscription_set_queue_capacity(n->sub_request, BN_QUEUE_CAPACITY);
+    gapfinder_step_ack_t_subscription_set_queue_capacity(n->sub_ack, BN_QUEUE_CAPACITY);
     return 0;
 }
 
