@@ -151,7 +151,7 @@ class MotorRecord:
     def __len__(self) -> int:
         return len(self._known())
 
-    def table(self) -> list[np.ndarray]:
+    def table(self) -> tuple[np.ndarray, np.ndarray]:
         """One entry per seq in seq order: its last computed command, and applied_us with -1 for none."""
         computed = self._computed.rows()
         # the last entry of each seq: sort by (seq, order), keep the entries followed by another seq
@@ -168,7 +168,7 @@ class MotorRecord:
         ok[ok] = computed["seq"][i[ok]] == applied["seq"][ok]
         ok[ok] = applied["order"][ok] > computed["order"][i[ok]]  # applied after the command it belongs to
         at[i[ok]] = applied["applied_us"][ok]
-        return [computed, at]
+        return computed, at
 
     def flush(self) -> None:
         self._computed.flush()

@@ -1,23 +1,42 @@
 """The FMU brain calls the FMU's C functions directly (buffers made once): a call the FMU refuses still stops the
-step with one line naming the FMI function, as FMPy's own wrappers would."""
+step with one line naming the FMI function, as FMPy's own wrappers would.
+
+Each case runs in a fresh process: FMPy's FMI 2.0 logger proxy is one per process, and an FMU instance created
+earlier in the same process with a logger of its own (cosim.fmu_drive.FmuRunner with `log=`, as
+tests/test_fmu_simulate.py does) leaves it pointing at that logger after it is gone; the FMU's error message then
+crashes the process, with FMPy's wrappers as with the direct calls."""
 
 from __future__ import annotations
 
-import numpy as np
+import subprocess
+import sys
+
 import pytest
 
+STEP_TWICE = """
+import numpy as np
 from cosim.brains import Events, FmuBrain
 from cosim.config import BrainConfig
+brain = FmuBrain(BrainConfig(kind={kind!r}), capacity=100)
+try:
+    ok = Events(np.array([3], np.int16), np.array([4], np.int16), np.array([1], np.int8), np.array([4999], np.int64))
+    brain.step(0, 5000, ok)
+    print("first step done")
+    late = Events(ok.x, ok.y, ok.polarity, np.array([3000], np.int64))  # before the interval [5000, 10000)
+    brain.step(5000, 10000, late)
+except RuntimeError as err:
+    print(err)
+finally:
+    brain.close()
+"""
 
 
 @pytest.mark.parametrize("kind, function", [("fmi3", "fmi3SetInt32"), ("fmi2", "fmi2SetInteger")])
 def test_a_refused_fmi_call_names_the_function(kind, function):
-    brain = FmuBrain(BrainConfig(kind=kind), capacity=100)
-    try:
-        ok = Events(np.array([3], np.int16), np.array([4], np.int16), np.array([1], np.int8), np.array([4999], np.int64))
-        brain.step(0, 5000, ok)
-        late = Events(ok.x, ok.y, ok.polarity, np.array([3000], np.int64))  # before the interval [5000, 10000)
-        with pytest.raises(RuntimeError, match=rf"at t = 5000 us: {function} failed with status 3 \(error\)"):
-            brain.step(5000, 10000, late)
-    finally:
-        brain.close()
+    done = subprocess.run([sys.executable, "-c", STEP_TWICE.format(kind=kind)], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()  # the FMU's log message comes between them (FMPy prints it)
+    assert lines[0] == "first step done"
+    assert lines[-1].endswith(f"at t = 5000 us: {function} failed with status 3 (error).")
+    assert "events.t_us[1] = -2000 is out of range" in done.stdout
