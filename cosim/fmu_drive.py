@@ -24,6 +24,40 @@ def spike_count_names(variables) -> tuple[str, ...]:
     return tuple(n for n in variables if n.startswith("spikes.") and not n.startswith("spikes.list_"))
 
 
+# FMPy formats FMI 2.0 log messages (variadic) in a native proxy that holds ONE logger for the whole process: the
+# one registered last. A logger that goes away with its instance would leave it pointing at freed memory, and the
+# next message of any FMI 2.0 instance would crash the process. So this module registers one logger for the process
+# and routes each message by instance name: to the log of a runner that asked for one, else printed as FMPy does.
+_fmi2_logs: dict[bytes, list[str]] = {}
+_fmi2_callbacks = None
+
+
+def _fmi2_message(env, name, status, category, message) -> None:
+    log = _fmi2_logs.get(name)
+    if log is None:
+        from fmpy.fmi2 import printLogMessage
+        printLogMessage(env, name, status, category, message)
+    else:
+        log.append(f"{category.decode()}: {message.decode()}")
+
+
+def _fmi2_logging_callbacks():
+    global _fmi2_callbacks
+    if _fmi2_callbacks is None:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                               fmi2CallbackLoggerTYPE)
+        from fmpy.logging import addLoggerProxy
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(_fmi2_message)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(ctypes.byref(callbacks))
+        _fmi2_callbacks = callbacks
+    return _fmi2_callbacks
+
+
 class FmuRunner:
     """One instance of a GapFinderSNN FMU; parameters are set during initialization. `spike_list` (FMI 3.0): the
     spikes.list_capacity to configure (None: the FMU's default)."""
@@ -72,21 +106,13 @@ class FmuRunner:
 
             self.fmu.instantiate(logMessage=on_message)
         else:
-            from fmpy import calloc, free
-            from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                                   fmi2CallbackLoggerTYPE)
-            from fmpy.logging import addLoggerProxy
-
-            def on_message(env, name, status, category, message):
-                log.append(f"{category.decode()}: {message.decode()}")
-
-            callbacks = fmi2CallbackFunctions()
-            callbacks.logger = fmi2CallbackLoggerTYPE(on_message)
-            callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            addLoggerProxy(ctypes.byref(callbacks))
-            self._callbacks = callbacks
-            self.fmu.instantiate(callbacks=callbacks)
+            # a unique name routes this instance's messages to its log (the FMU reports the name it was given)
+            name = self.fmu.instanceName
+            while name.encode() in _fmi2_logs:
+                name += "'"
+            self.fmu.instanceName = name
+            _fmi2_logs[name.encode()] = log
+            self.fmu.instantiate(callbacks=_fmi2_logging_callbacks())
 
     def _initialize(self, parameters: dict[str, float]) -> None:
         if self.fmi3:
@@ -194,6 +220,8 @@ class FmuRunner:
         if fmu is not None and getattr(fmu, "component", None):
             fmu.freeInstance()
             fmu.component = None
+        if fmu is not None and self._log is not None and _fmi2_logs.get(fmu.instanceName.encode()) is self._log:
+            del _fmi2_logs[fmu.instanceName.encode()]
         shutil.rmtree(self._unzipped, ignore_errors=True)
 
 

@@ -166,3 +166,30 @@ def test_out_of_range_parameter_is_refused_with_a_log_line(kind, build_dir):
     with pytest.raises(Exception):
         FmuRunner(fmu_paths.fmu_path(kind), {"poisson_rate": -5.0}, log=log)
     assert any("poisson_rate = -5 is out of range" in line for line in log), log
+
+
+LOGGED_THEN_UNLOGGED = """
+import gc
+from cosim import fmu_paths
+from cosim.fmu_drive import FmuRunner
+log = []
+first = FmuRunner(fmu_paths.fmu_path("fmi2"), log=log)
+first.close()
+del first, log
+gc.collect()
+second = FmuRunner(fmu_paths.fmu_path("fmi2"))
+try:
+    second.fmu.doStep(currentCommunicationPoint=5.0, communicationStepSize=0.005)
+except Exception as err:
+    print("refused:", err)
+second.close()
+"""
+
+
+def test_an_fmi2_message_after_a_logged_runner_has_gone_reaches_fmpys_printer(build_dir):
+    """FMPy's native FMI 2.0 logger proxy holds one logger per process; a runner's own logger must not outlive
+    its registration there (it crashed the next message of any FMI 2.0 instance)."""
+    done = subprocess.run([sys.executable, "-c", LOGGED_THEN_UNLOGGED], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "currentCommunicationPoint = 5 s differs from the FMU time" in done.stdout
+    assert "refused: fmi2DoStep failed with status 3" in done.stdout

@@ -1,10 +1,8 @@
 """The FMU brain calls the FMU's C functions directly (buffers made once): a call the FMU refuses still stops the
 step with one line naming the FMI function, as FMPy's own wrappers would.
 
-Each case runs in a fresh process: FMPy's FMI 2.0 logger proxy is one per process, and an FMU instance created
-earlier in the same process with a logger of its own (cosim.fmu_drive.FmuRunner with `log=`, as
-tests/test_fmu_simulate.py does) leaves it pointing at that logger after it is gone; the FMU's error message then
-crashes the process, with FMPy's wrappers as with the direct calls."""
+Each case runs in a fresh process, so that what FMPy prints for it is all there is on its standard output (FMPy's
+FMI 2.0 logger proxy is one per process; cosim.fmu_drive keeps one logger registered there for the process)."""
 
 from __future__ import annotations
 
