@@ -44,6 +44,17 @@ SOURCE_LEAD = 1000
 log = logging.getLogger("cosim.lcm")
 
 
+def decode_counted(decode: Callable[[bytes], Any], stats: "ChannelStats", channel: str, data: bytes) -> Any:
+    """The message of a packet, or None for a malformed one: counted by kind, logged once per channel."""
+    try:
+        return decode(data)
+    except lcm_codec.DecodeError as err:
+        if stats.malformed == 0:
+            log.warning("LCM channel %s: dropped a malformed packet (%s); further ones are only counted", channel, err)
+        stats.note_malformed(err.kind)
+        return None
+
+
 def resolve_url(url: str | None = None) -> str:
     """The LCM URL to use: an explicit one (--lcm-url), else $LCM_DEFAULT_URL, else DEFAULT_URL."""
     return url or os.environ.get(URL_ENV) or DEFAULT_URL
@@ -165,13 +176,8 @@ class Bus:
         has_seq = message_type is lcm_codec.EventPacket or "seq" in getattr(message_type, "__slots__", ())
 
         def on_packet(received_channel: str, data: bytes) -> None:
-            try:
-                msg = decode(data)
-            except lcm_codec.DecodeError as err:
-                if stats.malformed == 0:
-                    log.warning("LCM channel %s: dropped a malformed packet (%s); further ones are only counted",
-                                received_channel, err)
-                stats.note_malformed(err.kind)
+            msg = decode_counted(decode, stats, received_channel, data)
+            if msg is None:
                 return
             stats.received += 1
             if has_seq and not stats.note_seq(msg.seq):

@@ -33,7 +33,7 @@ from cosim import channels, lcm_codec, plots
 from cosim.brains import Events, open_brain
 from cosim.config import RunConfig
 from cosim.errors import UserError
-from cosim.lcm_bus import Bus, ChannelStats, Handler, log as lcm_log
+from cosim.lcm_bus import Bus, ChannelStats, Handler, decode_counted
 from cosim.metrics import trajectory_metrics
 from cosim.recorder import LOG_FILE, Recorder
 from cosim.relay import Relay, RelayNode
@@ -121,13 +121,8 @@ class CountingBus(Bus):
 
         def deliver(received_channel: str, data: bytes, msg: object) -> None:
             if type(msg) is not message_type:  # not published by this bus: validated as on any Bus
-                try:
-                    msg = decode(data)
-                except lcm_codec.DecodeError as err:
-                    if stats.malformed == 0:
-                        lcm_log.warning("LCM channel %s: dropped a malformed packet (%s); further ones are only "
-                                        "counted", received_channel, err)
-                    stats.note_malformed(err.kind)
+                msg = decode_counted(decode, stats, received_channel, data)
+                if msg is None:
                     return
             stats.received += 1
             if has_seq and not stats.note_seq(msg.seq):
