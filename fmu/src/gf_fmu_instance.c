@@ -491,10 +491,12 @@ double gf_fmu_time(const gf_fmu *fmu) { return (double)fmu->time_us * 1e-6; }
 
 /* The longest simulated span after the start time (us): the core's time stays far from int64 overflow. */
 #define GF_FMU_MAX_SPAN_US 1.0e18
+/* The largest communication point (s) a time in integer microseconds holds. */
+#define GF_FMU_MAX_TIME_S 9.0e12
 
 /* Communication points are kept in integer microseconds (nearest). */
 static int to_us(double seconds, int64_t *us) {
-  if (!isfinite(seconds) || fabs(seconds) > 9.0e12) return 0;
+  if (!isfinite(seconds) || fabs(seconds) > GF_FMU_MAX_TIME_S) return 0;
   *us = llround(seconds * 1e6);
   return 1;
 }
@@ -692,7 +694,7 @@ static gf_fmu_status parse_state(gf_fmu *fmu, const uint8_t *buffer, size_t size
   /* the FMU's times must be what its doStep calls can have made: within the range of communication points, and
    * the core at floor((time - start) / 0.1 ms) */
   const int64_t core_us = gf_state_time_us(fmu->model, buffer + s->core_at, s->core_size);
-  const int64_t limit = (int64_t)9.0e18;
+  const int64_t limit = (int64_t)(GF_FMU_MAX_TIME_S * 1e6);
   if (core_us < 0 || s->start_us < -limit || s->start_us > limit || s->time_us < s->start_us ||
       s->time_us > limit || (double)s->time_us - (double)s->start_us > GF_FMU_MAX_SPAN_US ||
       s->time_us - s->start_us - core_us < 0 || s->time_us - s->start_us - core_us >= GF_STEP_US)
