@@ -262,6 +262,7 @@ class FmuBrain:
         # Every per-step FMI call goes to the FMU's C function as FMPy loaded it (its argument types set), with
         # value references and value buffers made once and the status checked as FMPy checks it (FMPy's
         # convenience getters build both from Python lists on every call, and its wrappers add a Python layer).
+        # The outputs of a doStep come in one call per FMI type: a call costs more than the values it moves.
         fields = ("events.count", "events.x", "events.y", "events.polarity", "events.t_us")
         if self._fmi3:
             # count and the four arrays in one fmi3SetInt32: [count, x[capacity], y[..], polarity[..], t_us[..]]
@@ -271,24 +272,38 @@ class FmuBrain:
             self._set_inputs = self._call_with("fmi3SetInt32", self._input_vrs, self._inputs, sized=True)
             self._set_count = self._call_with("fmi3SetInt32", self._input_vrs[:1], self._inputs[:1], sized=True)
         else:
-            # FMI 2.0: scalar inputs events.x[1].. ; their value references, field by field
+            # FMI 2.0: scalar inputs events.x[1].. ; event by event (x, y, polarity, t_us of event 1, of event 2,
+            # ...), so the value references of n events are always the first 4 n of one array
             self._count_vr = np.array([self._vr("events.count")], np.uint32)
             self._count = np.zeros(1, np.int32)
             self._set_count = self._call_with("fmi2SetInteger", self._count_vr, self._count, sized=False)
-            self._scalar_vrs = np.array([[self._vr(f"{f}[{i + 1}]") for i in range(self.capacity)]
-                                         for f in fields[1:]], np.uint32)
-        get_real, get_int, get_spikes = (("fmi3GetFloat64", "fmi3GetInt32", "fmi3GetUInt32") if self._fmi3 else
-                                         ("fmi2GetReal", "fmi2GetInteger", "fmi2GetInteger"))
-        self._reals = np.zeros(3, np.float64)  # forward_velocity, yaw_rate, ofi_rate
-        self._ints = np.zeros(2, np.int32)  # turning, winner
-        self._spike_values = np.zeros(len(self.populations), np.uint32 if self._fmi3 else np.int32)
-        self._get_reals = self._call_with(get_real, np.array([self._vr(n) for n in ("forward_velocity", "yaw_rate",
-                                                                                   "ofi_rate")], np.uint32),
-                                          self._reals, sized=self._fmi3)
-        self._get_ints = self._call_with(get_int, np.array([self._vr(n) for n in ("turning", "winner")], np.uint32),
-                                         self._ints, sized=self._fmi3)
-        self._get_spikes = self._call_with(get_spikes, np.array([self._vr(f"spikes.{p}") for p in self.populations],
-                                                                np.uint32), self._spike_values, sized=self._fmi3)
+            self._scalar_vrs = np.array([[self._vr(f"{f}[{i + 1}]") for f in fields[1:]]
+                                         for i in range(self.capacity)], np.uint32)
+            self._scalars = np.zeros((self.capacity, 4), np.int32)
+            self._set_scalars = self._checked(
+                "fmi2SetInteger", self.fmu.component,
+                self._scalar_vrs.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)))
+            self._scalars_p = self._scalars.ctypes.data_as(ctypes.POINTER(ctypes.c_int32))
+        counters = tuple(f"spikes.{p}" for p in self.populations)
+        listed = self.spike_list
+        # FMI 3.0: [forward_velocity, yaw_rate, ofi_rate], [turning, winner, list_t_us[..]],
+        # [counters, list_count, list_lost, list_population[..], list_neuron[..]]; FMI 2.0 has no unsigned type,
+        # its counters are Integers: [turning, winner, counters]
+        reals = ("forward_velocity", "yaw_rate", "ofi_rate")
+        ints = ("turning", "winner") + (("spikes.list_t_us",) * bool(listed) if self._fmi3 else counters)
+        uints = (counters + ("spikes.list_count", "spikes.list_lost", "spikes.list_population",
+                             "spikes.list_neuron") * bool(listed)) if self._fmi3 else ()
+        self._reals = np.zeros(3, np.float64)
+        self._ints = np.zeros(2 + (listed if self._fmi3 else len(counters)), np.int32)
+        self._uints = np.zeros(len(counters) + (2 + 2 * listed if listed else 0), np.uint32)
+        get_real, get_int = ("fmi3GetFloat64", "fmi3GetInt32") if self._fmi3 else ("fmi2GetReal", "fmi2GetInteger")
+        gets = [(get_real, reals, self._reals), (get_int, ints, self._ints)]
+        if self._fmi3:
+            gets.append(("fmi3GetUInt32", uints, self._uints))
+        self._gets = [self._call_with(f, np.array([self._vr(n) for n in names], np.uint32), buf, sized=self._fmi3)
+                      for f, names, buf in gets]
+        self._turning_winner = self._ints[:2]
+        self._spike_values = self._uints[:len(counters)] if self._fmi3 else self._ints[2:]
         self._counts = np.zeros(len(self.populations), np.int64)
         self._step = self._checked("fmi3DoStep" if self._fmi3 else "fmi2DoStep")
         self._step_refs: list = []
@@ -297,22 +312,16 @@ class FmuBrain:
 
             self._step_flags = [fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64()]
             self._step_refs = [ctypes.byref(flag) for flag in self._step_flags]
-        else:
-            self._set_scalars = self._checked("fmi2SetInteger")
-        if self.spike_list:  # [count, lost], [population[n], neuron[n]], t_us[n]
-            self._list_head = np.zeros(2, np.uint32)
-            self._list_ids = np.zeros((2, self.spike_list), np.uint32)
-            self._list_t = np.zeros(self.spike_list, np.int32)
-            get = [("fmi3GetUInt32", ("spikes.list_count", "spikes.list_lost"), self._list_head),
-                   ("fmi3GetUInt32", ("spikes.list_population", "spikes.list_neuron"), self._list_ids),
-                   ("fmi3GetInt32", ("spikes.list_t_us",), self._list_t)]
-            self._get_list = [self._call_with(f, np.array([self._vr(n) for n in names], np.uint32), buf, sized=True)
-                              for f, names, buf in get]
+        if listed:
+            head = len(counters)
+            self._list_head = self._uints[head:head + 2]  # count, lost
+            self._list_ids = self._uints[head + 2:].reshape(2, listed)  # population, neuron
+            self._list_t = self._ints[2:]
             # the list numbers a population p by its counter spikes.<population>, value reference 100 + p
-            counters = sorted((v.valueReference, v.name[len("spikes."):]) for v in self._variables.values()
-                              if v.name.startswith("spikes.") and not v.name.startswith("spikes.list_"))
+            counters_by_vr = sorted((v.valueReference, v.name[len("spikes."):]) for v in self._variables.values()
+                                    if v.name.startswith("spikes.") and not v.name.startswith("spikes.list_"))
             self._list_population = np.array([self.populations.index(name) if name in self.populations else -1
-                                              for _, name in counters], np.int32)
+                                              for _, name in counters_by_vr], np.int32)
 
     def _checked(self, name: str, *fixed: object):
         """The FMU's FMI function `name` as FMPy loaded it (ctypes, argument types set), called with the `fixed`
@@ -344,59 +353,57 @@ class FmuBrain:
                 return
             f = self._fields
             f[0, :n], f[1, :n], f[2, :n] = events.x, events.y, events.polarity
-            f[3, :n] = events.t_us - t0
+            np.subtract(events.t_us, t0, out=f[3, :n], casting="unsafe")  # in [0, step): fits int32
             self._set_inputs()
             return
         self._count[0] = n
         self._set_count()
         if n:
-            vrs = np.ascontiguousarray(self._scalar_vrs[:, :n]).reshape(-1)
-            values = np.concatenate([events.x, events.y, events.polarity, events.t_us - t0]).astype(np.int32)
-            self._set_scalars(self.fmu.component, vrs.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)), len(vrs),
-                              values.ctypes.data_as(ctypes.POINTER(ctypes.c_int32)))
+            v = self._scalars
+            v[:n, 0], v[:n, 1], v[:n, 2] = events.x, events.y, events.polarity
+            np.subtract(events.t_us, t0, out=v[:n, 3], casting="unsafe")
+            self._set_scalars(4 * n, self._scalars_p)
 
     def _do_step(self, a_us: int, b_us: int) -> None:
         self._step(self.fmu.component, a_us / 1e6, (b_us - a_us) / 1e6, True, *self._step_refs)
 
     def _read(self) -> BrainOutput:
-        self._get_reals()
-        self._get_ints()
+        """All outputs into their buffers; the motor read-out."""
+        for get in self._gets:
+            get()
         v, w, ofi = self._reals.tolist()
-        turning, winner = self._ints.tolist()
+        turning, winner = self._turning_winner.tolist()
         return BrainOutput(v, w, turning, winner, ofi)
 
     def initial_output(self) -> BrainOutput:
         return self._read()
 
     def step(self, t0_us: int, t1_us: int, events: Events) -> BrainOutput:
-        outputs, listed = [], []
-        self._counts[:] = 0
+        outputs, counts, listed = [], [], []
         try:
             for a, b, piece in _splits(t0_us, t1_us, events, self.capacity):
                 self._push(a, piece)
                 self._do_step(a, b)
-                self._get_spikes()
-                self._counts += self._spike_values
+                outputs.append(self._read())
+                counts.append(self._spike_values.astype(np.int64))
                 if self.spike_list:
                     listed.append(self._read_list(a))
-                outputs.append(self._read())
         except FMICallException as err:  # the FMU logged why; the run stops with one line naming the call
             raise RuntimeError(f"{self.path.name} at t = {t0_us} us: {err}") from None
+        self._counts = counts[0] if len(counts) == 1 else np.sum(counts, axis=0)
         if self.spike_list:
             self._spikes = Spikes(*listed[0]) if len(listed) == 1 else Spikes(*map(np.concatenate, zip(*listed)))
         return _merge(outputs)
 
     def _read_list(self, t0_us: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The spike list of the last doStep (which started at t0_us): absolute time, population, neuron."""
-        for get in self._get_list:
-            get()
+        """The spike list of the last doStep (which started at t0_us), as read: absolute time, population, neuron."""
         n, lost = self._list_head.tolist()
         self.spikes_lost += lost
         return (self._list_t[:n] + np.int64(t0_us), self._list_population[self._list_ids[0, :n]],
                 self._list_ids[1, :n].astype(np.int32))
 
     def spike_counts(self) -> np.ndarray:
-        return self._counts.copy()
+        return self._counts  # a new array every step
 
     def recorded_spikes(self) -> Spikes | None:
         return self._spikes
