@@ -33,6 +33,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->wheel = calloc((size_t)GF_WHEEL * (size_t)model->total_words, sizeof *d->wheel);
   d->plan = calloc(n, 1);
   d->firing = calloc((size_t)model->total_words, sizeof *d->firing);
+  d->inbox = calloc((size_t)model->total_words, sizeof *d->inbox);
   d->burst = calloc((size_t)model->total_burst_words + 1, sizeof *d->burst);
   d->spikes = calloc(n, sizeof *d->spikes);
   d->hist_idx = calloc((size_t)model->total_hist + 1, sizeof *d->hist_idx);
@@ -44,7 +45,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->scratch = calloc(cap, sizeof *d->scratch);
   d->frame_target = calloc(cap, sizeof *d->frame_target);
   d->dc_next = calloc(n, 1);
-  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->burst || !d->spikes ||
+  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->inbox || !d->burst || !d->spikes ||
       !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pending || !d->scratch ||
       !d->frame_target || !d->dc_next) {
     gf_data_free(d);
@@ -73,6 +74,7 @@ void gf_data_free(gf_data *d) {
   free(d->wheel);
   free(d->plan);
   free(d->firing);
+  free(d->inbox);
   free(d->burst);
   free(d->spikes);
   free(d->hist_idx);
@@ -108,6 +110,7 @@ void gf_reset(const gf_model *model, gf_data *d) {
   memset(d->wheel_n, 0, sizeof d->wheel_n);
   memset(d->plan, 0, n);
   memset(d->firing, 0, (size_t)model->total_words * sizeof *d->firing);
+  memset(d->inbox, 0, (size_t)model->total_words * sizeof *d->inbox);
   memset(d->burst, 0, (size_t)model->total_burst_words * sizeof *d->burst);
   memset(d->hist_n, 0, sizeof *d->hist_n * (size_t)(d->hist_slots + 1));
   /* every neuron starts as a follower of its population's reference, which holds V_m(0) (spec 1.5) */
@@ -333,7 +336,7 @@ static void walk(const gf_model *m, gf_data *d, io *s) {
       d->n_spikes[p] = 0;
     }
     gf_poisson_minimum(m, d);
-    gf_burst_rebuild(m, d);
+    gf_derived_rebuild(m, d);
   }
 }
 

@@ -150,6 +150,8 @@ struct gf_data {
                         (derived from plan and since; rebuilt on load) */
   uint64_t *firing;  /* [total_words]: sleepers of GF_PLAN_FIRE woken this step, fired by their population's
                         update (transient within a step, not state) */
+  uint64_t *inbox;   /* [total_words]: iaf sleepers that cannot fire and hold buffered input for the next update,
+                        which absorbs it without waking them (derived: rebuilt on load from the buffers) */
   int32_t wheel_n[GF_WHEEL]; /* entries per slot (an upper bound: stale entries count until seen) */
   int32_t n_active[GF_MAX_POPS];
   /* spikes of the current step (global indices) and the delayed-projection history */
@@ -199,8 +201,9 @@ void gf_materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at
 /* The state of sleeper g (active, not awake) of population p at the start of iteration `at` (>= its `since`). */
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r);
-/* Rebuild the burst phase bitmaps from the plans (after loading a state); clears plans a save cannot hold. */
-void gf_burst_rebuild(const gf_model *m, gf_data *d);
+/* Rebuild what is derived from the saved state (after loading one): the burst phase bitmaps from the plans (clears
+ * plans a save cannot hold) and the inbox from the buffers of sleepers. */
+void gf_derived_rebuild(const gf_model *m, gf_data *d);
 /* Membrane response over a span h (ms) to a unit exponential current (spec 1.2; singular case included). */
 double gf_propagator_21(double tau_syn, double tau_m, double c_m, double h);
 /* The multi-step propagators and response peaks of a population. */

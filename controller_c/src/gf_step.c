@@ -189,15 +189,19 @@ void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, 
   sleeper_state(p, p->kind, d->plan[g], d->since[g], at, u, iex, iin, gain, itp, r);
 }
 
-void gf_burst_rebuild(const gf_model *m, gf_data *d) {
+void gf_derived_rebuild(const gf_model *m, gf_data *d) {
   memset(d->burst, 0, (size_t)m->total_burst_words * sizeof *d->burst);
+  memset(d->inbox, 0, (size_t)m->total_words * sizeof *d->inbox);
   for (int pi = 0; pi < m->n_pops; ++pi) {
     const gf_pop *p = &m->pop[pi];
     for (int j = 0; j < p->size; ++j) {
       const int32_t g = p->offset + j;
-      if (d->plan[g] == GF_PLAN_NONE) continue;
       const uint64_t bit = 1ULL << (j & 63);
       const int asleep = (d->active[p->word_off + (j >> 6)] & bit) && !(d->awake[p->word_off + (j >> 6)] & bit);
+      if (p->kind == GF_KIND_IAF && asleep && d->wake_at[g] == GF_FOREVER &&
+          (d->buf[g] != 0 || d->buf[m->n_neurons + g] != 0))
+        d->inbox[p->word_off + (j >> 6)] |= bit;
+      if (d->plan[g] == GF_PLAN_NONE) continue;
       const int64_t start = d->since[g] - 1, span = d->wake_at[g] - start;
       /* only what a save can hold: an asleep neuron on the wheel; in a burst a TDE woken one period after its last
        * burst spike */
@@ -434,10 +438,19 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
 }
 
 
-/* Add w to a neuron's next-slot buffer (index = channel * n_neurons + neuron). */
+/* Add w to a neuron's next-slot buffer (index = channel * n_neurons + neuron). An iaf sleeper that cannot fire keeps
+ * sleeping: its update absorbs the input (absorb). */
 static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w, int64_t at) {
   const int32_t g = slot >= m->n_neurons ? slot - m->n_neurons : slot;
-  materialise(m, d, m->pop_of[g], g, at);
+  const int pi = m->pop_of[g];
+  const gf_pop *p = &m->pop[pi];
+  const int j = g - p->offset;
+  const size_t wi = (size_t)(p->word_off + (j >> 6));
+  const uint64_t bit = 1ULL << (j & 63);
+  if (p->kind == GF_KIND_IAF && (d->active[wi] & ~d->awake[wi] & bit) && d->wake_at[g] == GF_FOREVER)
+    d->inbox[wi] |= bit;
+  else
+    materialise(m, d, pi, g, at);
   d->buf[slot] += w;
 }
 
@@ -485,6 +498,32 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
   settle(m, d, p, kind, awake, b, g, d->u[g], d->iex[g], d->iin[g], d->m[g], d->r[g], hint);
 }
 
+/* An iaf sleeper that cannot fire, with buffered input for this iteration: its update in closed form from the stored
+ * state (it cannot cross threshold in it), then the input. Inhibition leaves it unable to fire (the future
+ * trajectory only falls), so it sleeps on; after excitation it settles as after a stepped update. */
+static GF_INLINE void absorb(const gf_model *m, gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g,
+                             double bex, double bin) {
+  const int n = m->n_neurons;
+  double u = d->u[g], iex = d->iex[g], iin = d->iin[g], gain = 0, itp = 0;
+  int32_t r = d->r[g];
+  propagate(p, GF_KIND_IAF, &u, &iex, &iin, &gain, &itp, &r, d->step + 1 - d->since[g]);
+  const double in_ex = d->buf[g] + bex;
+  iex += in_ex;
+  iin += d->buf[n + g] + bin;
+  d->buf[g] = 0;
+  d->buf[n + g] = 0;
+  d->u[g] = u;
+  d->iex[g] = iex;
+  d->iin[g] = iin;
+  d->r[g] = r;
+  d->since[g] = d->step + 1;
+  if (in_ex != 0) {
+    *awake |= 1ULL << b; /* as after its stepped update */
+    d->quiet[g] = 0;
+    settle(m, d, p, GF_KIND_IAF, awake, b, g, u, iex, iin, 0, r, 0);
+  }
+}
+
 /* One iaf_psc_exp step of the reference neuron; returns 1 if it crosses threshold. */
 static int update_reference(const gf_pop *p, gf_data *d, int pi, double bex, double bin) {
   double u = d->ref_u[pi];
@@ -523,13 +562,16 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
   const int bcast_input = bex != 0 || bin != 0;
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    uint64_t bits = *awake | d->firing[p->word_off + wi];
+    const uint64_t planned = d->firing[p->word_off + wi];
+    uint64_t bits = *awake | planned | d->inbox[p->word_off + wi];
+    d->inbox[p->word_off + wi] = 0;
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
       if (!((*awake >> b) & 1)) {
-        fire_planned(m, d, pi, GF_KIND_IAF, awake, b, g);
+        if ((planned >> b) & 1) fire_planned(m, d, pi, GF_KIND_IAF, awake, b, g);
+        else absorb(m, d, p, awake, b, g, bex, bin);
         continue;
       }
       double u = d->u[g];
@@ -652,14 +694,18 @@ static void update_tde(const gf_model *m, gf_data *d, int pi) {
   else update_tde_kind(m, d, pi, GF_KIND_TDE_NEST);
 }
 
-static void wake_all(const gf_model *m, gf_data *d, int pi) {
+/* A broadcast input reaches every sleeper of an iaf population: those that cannot fire absorb it, the others
+ * take it stepwise. */
+static void broadcast_to_sleepers(const gf_model *m, gf_data *d, int pi) {
   const gf_pop *p = &m->pop[pi];
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t sleeping = d->active[p->word_off + wi] & ~d->awake[p->word_off + wi];
     while (sleeping) {
       const int b = ctz64(sleeping);
       sleeping &= sleeping - 1;
-      wake(m, d, pi, p->offset + wi * 64 + b, d->step);
+      const int32_t g = p->offset + wi * 64 + b;
+      if (d->wake_at[g] == GF_FOREVER) d->inbox[p->word_off + wi] |= 1ULL << b;
+      else wake(m, d, pi, g, d->step);
     }
   }
 }
@@ -673,7 +719,7 @@ static void update_population(const gf_model *m, gf_data *d, int pi) {
     if (d->n_active[pi]) update_tde(m, d, pi);
     return;
   }
-  if (bex != 0 || bin != 0) wake_all(m, d, pi); /* sleepers take the broadcast input stepwise */
+  if (bex != 0 || bin != 0) broadcast_to_sleepers(m, d, pi);
   const int ref_moves = !ref_at_rest(d, pi) || bex != 0 || bin != 0 || p->i_e != 0;
   if (ref_moves) {
     /* If the reference fires, every follower fires: make them individuals first (old state) so that the
