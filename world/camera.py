@@ -58,6 +58,7 @@ class ColumnCamera:
         self._lib = native.library()
         self._m, self._d = C.byref(self._model), C.byref(self._data)
         self._centre, self._surface = C.c_double(), C.c_double()
+        self._pixel_p, self._polarity_p = self._pixel.ctypes.data, self._polarity.ctypes.data  # taken once
 
     def render(self, x: float, y: float, yaw: float) -> np.ndarray:
         """The image from robot pose (x, y, yaw); the returned array is overwritten by the next call."""
@@ -69,10 +70,10 @@ class ColumnCamera:
         self._lib.gfw_nrp_reset(self._m, self._d)
 
     def nrp_events(self, threshold: int) -> tuple[np.ndarray, np.ndarray]:
-        """NRP events of the current image: flat pixel indices and polarities (ON first, then OFF)."""
-        count = self._lib.gfw_nrp_events(self._m, self._d, threshold, self._pixel.ctypes.data,
-                                         self._polarity.ctypes.data)
-        return self._pixel[:count].copy(), self._polarity[:count].copy()
+        """NRP events of the current image: flat pixel indices and polarities (ON first, then OFF); the pixel
+        indices are overwritten by the next call."""
+        count = self._lib.gfw_nrp_events(self._m, self._d, threshold, self._pixel_p, self._polarity_p)
+        return self._pixel[:count], self._polarity[:count].copy()
 
     def clearances(self, x: float, y: float) -> tuple[float, float]:
         """Distances from (x, y) to the nearest clutter-obstacle centre (nan without) and obstacle or wall surface

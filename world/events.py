@@ -12,7 +12,7 @@ replacement, from the world's seeded generator), in their original order, and th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,9 +20,8 @@ from world.camera import ColumnCamera
 from world.config import CameraConfig
 
 
-@dataclass(frozen=True)
-class EventFrame:
-    """One camera update; fields as in the LCM type gapfinder.event_packet_t."""
+class EventFrame(NamedTuple):
+    """One camera update; fields as in the LCM type gapfinder.event_packet_t (a tuple: made every frame)."""
 
     utime: int                 # simulated time of the frame [us]
     seq: int
@@ -48,7 +47,8 @@ class NrpEvents:
         camera.nrp_reset()
 
     def update(self, period_us: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Flat pixel indices, polarities and dt_us of this frame's events (ON first, then OFF, row-major)."""
+        """Flat pixel indices (overwritten by the next update), polarities and dt_us of this frame's events (ON
+        first, then OFF, row-major)."""
         pixel, polarity = self._camera.nrp_events(self._threshold)
         return pixel, polarity, np.zeros(pixel.size, np.int32)
 
@@ -120,7 +120,7 @@ class EventCamera:
             keep = np.sort(self._rng_cap.choice(pixel.size, cfg.cap, replace=False))
             pixel, polarity, dt = pixel[keep], polarity[keep], dt[keep]
         self._seq += 1
+        y, x = np.divmod(pixel, cfg.width)
         return EventFrame(utime=utime, seq=self._seq, sensor_id=self._sensor_id, width=cfg.width,
-                          height=cfg.height, x=(pixel % cfg.width).astype(np.int16),
-                          y=(pixel // cfg.width).astype(np.int16), polarity=polarity, dt_us=dt,
-                          dropped=int(dropped))
+                          height=cfg.height, x=x.astype(np.int16), y=y.astype(np.int16), polarity=polarity,
+                          dt_us=dt, dropped=int(dropped))

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from functools import cached_property
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -22,9 +22,8 @@ from world.robot import BASES
 AU_M = 0.4   # the paper's arbitrary unit
 
 
-@dataclass(frozen=True)
-class RobotState:
-    """Ground truth at t_us; fields of gapfinder.robot_state_t plus the measurements."""
+class RobotState(NamedTuple):
+    """Ground truth at t_us; fields of gapfinder.robot_state_t plus the measurements (a tuple: made every frame)."""
 
     t_us: int
     x: float
