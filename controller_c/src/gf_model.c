@@ -101,13 +101,27 @@ static void tde_syn(builder *b, int src, int tgt_pop, int tgt, int ch, double w)
 
 static void begin_proj(builder *b) { b->n = 0; }
 
-/* Turn the collected (src, tgt, w) triples into compressed rows of a new sparse projection. */
-static void finish_proj(builder *b, int src_pop, int tgt_pop, int delay, long *row_cap, long *syn_cap) {
+/* The next projection slot, registered as leaving src_pop; NULL (and the build failed) when the table is full. */
+static gf_proj *new_proj(builder *b, int src_pop, int tgt_pop, int delay) {
   gf_model *m = b->m;
   if (b->failed || m->n_proj >= GF_MAX_PROJ) {
     b->failed = 1;
-    return;
+    return NULL;
   }
+  gf_proj *p = &m->proj[m->n_proj];
+  memset(p, 0, sizeof *p);
+  p->src = src_pop;
+  p->tgt = tgt_pop;
+  p->delay = delay;
+  m->out[src_pop][m->n_out[src_pop]++] = m->n_proj++;
+  return p;
+}
+
+/* Turn the collected (src, tgt, w) triples into compressed rows of a new sparse projection. */
+static void finish_proj(builder *b, int src_pop, int tgt_pop, int delay, long *row_cap, long *syn_cap) {
+  gf_model *m = b->m;
+  gf_proj *p = new_proj(b, src_pop, tgt_pop, delay);
+  if (!p) return;
   const int n_src = m->pop[src_pop].size;
   if (m->n_rows + n_src + 1 > *row_cap || m->n_syn + b->n > *syn_cap) {
     while (m->n_rows + n_src + 1 > *row_cap) *row_cap = *row_cap ? 2 * *row_cap : 4096;
@@ -123,11 +137,6 @@ static void finish_proj(builder *b, int src_pop, int tgt_pop, int delay, long *r
       return;
     }
   }
-  gf_proj *p = &m->proj[m->n_proj];
-  memset(p, 0, sizeof *p);
-  p->src = src_pop;
-  p->tgt = tgt_pop;
-  p->delay = delay;
   p->row_off = (int)m->n_rows;
   int32_t *rows = m->row_start + m->n_rows;
   for (int i = 0; i <= n_src; ++i) rows[i] = 0;
@@ -145,28 +154,17 @@ static void finish_proj(builder *b, int src_pop, int tgt_pop, int delay, long *r
   m->n_syn += b->n;
   m->n_syn_table += b->n;
   m->n_rows += n_src + 1;
-  m->out[src_pop][m->n_out[src_pop]++] = m->n_proj;
-  m->n_proj++;
 }
 
 /* All-to-all (or one-to-all) projection of a single weight: replaced by a population sum (spec 3.4). */
 static void broadcast(builder *b, int src_pop, int tgt_pop, double w, int delay) {
   gf_model *m = b->m;
-  if (m->n_proj >= GF_MAX_PROJ) {
-    b->failed = 1;
-    return;
-  }
-  gf_proj *p = &m->proj[m->n_proj];
-  memset(p, 0, sizeof *p);
-  p->src = src_pop;
-  p->tgt = tgt_pop;
-  p->delay = delay;
+  gf_proj *p = new_proj(b, src_pop, tgt_pop, delay);
+  if (!p) return;
   p->broadcast = 1;
   p->ch = w > 0 ? GF_CH_EX : GF_CH_IN;
   p->weight = w;
   m->n_syn_table += (long)m->pop[src_pop].size * m->pop[tgt_pop].size;
-  m->out[src_pop][m->n_out[src_pop]++] = m->n_proj;
-  m->n_proj++;
 }
 
 static void add_poisson(gf_model *m, int tgt_pop, double rate_hz, double w) {
