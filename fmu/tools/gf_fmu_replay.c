@@ -160,17 +160,23 @@ static int replay(const options *o, const gf_model *model, gf_data *data, const 
   return status;
 }
 
-static int command_run(const options *o, const recording *rec, const char *out) {
+/* The network of the options, model and data; nonzero (with a message) when refused. */
+static int open_network(const options *o, gf_model **model, gf_data **data) {
   gf_config cfg;
   if (configure(o, &cfg)) return 1;
-  gf_model *model = NULL;
-  gf_data *data = NULL;
   char msg[GF_MSG_LEN] = "";
-  if (gf_model_create(&cfg, &model, msg, sizeof msg) != GF_OK) return fail("model refused", msg);
-  if (gf_data_create(model, &data) != GF_OK) {
-    gf_model_free(model);
+  if (gf_model_create(&cfg, model, msg, sizeof msg) != GF_OK) return fail("model refused", msg);
+  if (gf_data_create(*model, data) != GF_OK) {
+    gf_model_free(*model);
     return fail("out of memory", NULL);
   }
+  return 0;
+}
+
+static int command_run(const options *o, const recording *rec, const char *out) {
+  gf_model *model = NULL;
+  gf_data *data = NULL;
+  if (open_network(o, &model, &data)) return 1;
   char tmp[4096];
   snprintf(tmp, sizeof tmp, "%s.tmp", out);
   FILE *f = fopen(tmp, "w");
@@ -188,16 +194,9 @@ static int command_run(const options *o, const recording *rec, const char *out) 
 }
 
 static int command_bench(const options *o, const recording *rec) {
-  gf_config cfg;
-  if (configure(o, &cfg)) return 1;
   gf_model *model = NULL;
   gf_data *data = NULL;
-  char msg[GF_MSG_LEN] = "";
-  if (gf_model_create(&cfg, &model, msg, sizeof msg) != GF_OK) return fail("model refused", msg);
-  if (gf_data_create(model, &data) != GF_OK) {
-    gf_model_free(model);
-    return fail("out of memory", NULL);
-  }
+  if (open_network(o, &model, &data)) return 1;
   double best = 1e300;
   int status = 0;
   for (int r = 0; r < o->repeat && !status; r++) {
