@@ -38,6 +38,18 @@ def test_model_cache_of_the_targets_keeps_use_after_free_and_leaks_visible(seede
     assert "AddressSanitizer: use-after-poison" in misuse.stderr and "in gf_neuron_count" in misuse.stderr
 
 
+def test_state_image_guard_of_the_targets_keeps_overflows_and_use_after_free_visible(seeded):
+    program = str(fuzzing.binary(fuzzing.GUARD_CHECK))
+    ok = subprocess.run([program, "ok"], capture_output=True, text=True, env=fuzzing.environment(""))
+    assert ok.returncode == 0 and ok.stdout.startswith("PASS"), ok.stdout + ok.stderr[-3000:]
+    for mode, report, access, where in (("short", "heap-buffer-overflow", "WRITE", "__wrap_gf_state_save"),
+                                        ("freed", "heap-use-after-free", "READ", "__wrap_gf_state_load")):
+        proc = subprocess.run([program, mode], capture_output=True, text=True, env=fuzzing.environment(""))
+        assert proc.returncode != 0 and "buffer" in proc.stdout, (mode, proc.stdout)
+        assert f"AddressSanitizer: {report}" in proc.stderr and f"{access} of size 1" in proc.stderr, proc.stderr[-3000:]
+        assert f"in {where}" in proc.stderr, proc.stderr[-3000:]
+
+
 def test_lcm_seeds_hold_every_channel_of_a_recorded_run(seeded):
     seeds = {}
     for path in fuzzing.seed_dir("fuzz_lcm_decode").glob("seed_*"):

@@ -23,18 +23,21 @@ function(gf_fuzz_target name)
 endfunction()
 
 # The SNN targets build each model once per process (gf_fuzz_model_cache.c: gf_model_create/gf_model_free of the
-# code under test are wrapped at link time).
+# code under test are wrapped at link time), and check a state image buffer as one range per call instead of per
+# byte moved (gf_fuzz_state_guard.c, asan_ignore.txt).
 function(gf_fuzz_snn_target name)
-  gf_fuzz_target(${name} ${ARGN} gf_fuzz_model_cache.c ${GF_SNN_SOURCES})
-  target_link_options(${name} PRIVATE -Wl,--wrap=gf_model_create,--wrap=gf_model_free)
+  gf_fuzz_target(${name} ${ARGN} gf_fuzz_model_cache.c gf_fuzz_state_guard.c ${GF_SNN_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/asan_ignore.txt)
+  target_link_options(${name} PRIVATE -Wl,--wrap=gf_model_create,--wrap=gf_model_free
+                      -Wl,--wrap=gf_state_save,--wrap=gf_state_load,--wrap=gf_state_time_us)
 endfunction()
 
 # libFuzzer's comparison tracing (trace-cmp) costs a call per comparison. The network's stepping (gf_step.c)
 # compares every neuron at every 0.1 ms step, and the state image walk of gf_data.c every value of a ~0.7 MB image:
 # without tracing there (edge coverage and the sanitizers stay), except the image walk in the state target, which
 # mutates images.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/controller_c/src/gf_step.c PROPERTIES COMPILE_OPTIONS
-  -fno-sanitize-coverage=trace-cmp)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/controller_c/src/gf_step.c ${CMAKE_SOURCE_DIR}/controller_c/src/gf_model.c
+  PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/controller_c/src/gf_data.c PROPERTIES COMPILE_OPTIONS
   "$<$<NOT:$<STREQUAL:$<TARGET_PROPERTY:NAME>,fuzz_fmu_state>>:-fno-sanitize-coverage=trace-cmp>")
 
@@ -68,6 +71,16 @@ target_compile_options(gf_model_cache_check PRIVATE -g -fno-omit-frame-pointer -
 target_link_options(gf_model_cache_check PRIVATE -fsanitize=address,undefined
                     -Wl,--wrap=gf_model_create,--wrap=gf_model_free)
 target_link_libraries(gf_model_cache_check PRIVATE m)
+
+# The state image guard keeps what AddressSanitizer sees (run by tests/test_hardening_fuzz.py): built as the
+# targets build the SNN core, without libFuzzer.
+add_executable(gf_state_guard_check gf_state_guard_check.c gf_fuzz_state_guard.c ${GF_SNN_SOURCES})
+target_include_directories(gf_state_guard_check PRIVATE ${GF_SNN_INCLUDE_DIR} ${CMAKE_SOURCE_DIR}/controller_c/src)
+target_compile_options(gf_state_guard_check PRIVATE -g -O2 -fno-omit-frame-pointer -fsanitize=address,undefined
+                       -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/asan_ignore.txt)
+target_link_options(gf_state_guard_check PRIVATE -fsanitize=address,undefined
+                    -Wl,--wrap=gf_state_save,--wrap=gf_state_load,--wrap=gf_state_time_us)
+target_link_libraries(gf_state_guard_check PRIVATE m)
 
 # Regression program of a state-image finding (a crafted image, not a stored one: FMU states are ~0.7 MB).
 add_executable(gf_state_regression gf_state_regression.c ${GF_SNN_SOURCES})

@@ -38,6 +38,7 @@ FUZZ_DIR = REPO / "tests" / "fuzz"
 REGRESSIONS = FUZZ_DIR / "regressions"
 TARGETS = ("fuzz_lcm_decode", "fuzz_fmu_state", "fuzz_snn_config", "fuzz_fmu3_input", "fuzz_fmu2_input")
 CACHE_CHECK = "gf_model_cache_check"  # the targets' model cache keeps what ASan sees (gf_model_cache_check.c)
+GUARD_CHECK = "gf_state_guard_check"  # so does their state image guard (gf_state_guard_check.c)
 # Regression files are named after the target they belong to.
 REGRESSION_PREFIX = {"lcm": "fuzz_lcm_decode", "fmu3": "fuzz_fmu3_input", "fmu2": "fuzz_fmu2_input",
                      "state": "fuzz_fmu_state", "config": "fuzz_snn_config"}
@@ -66,7 +67,7 @@ def build(tree: Path = TREE) -> None:
                         f"-DGF_PYTHON={REPO / '.venv/bin/python'}"], check=True, stdout=subprocess.DEVNULL)
     else:
         subprocess.run(["cmake", "-DGF_FUZZ=ON", str(tree)], check=True, stdout=subprocess.DEVNULL)
-    subprocess.run(["cmake", "--build", str(tree), "--parallel", "2", "--target", *TARGETS, CACHE_CHECK], check=True,
+    subprocess.run(["cmake", "--build", str(tree), "--parallel", "2", "--target", *TARGETS, CACHE_CHECK, GUARD_CHECK], check=True,
                    stdout=subprocess.DEVNULL)
 
 

@@ -1,0 +1,47 @@
+/* gf_fuzz_state_guard.c -- AddressSanitizer's check of the SNN state image buffers, one range per call.
+ *
+ * In the fuzz targets xfer (the byte mover of gf_data.c) is compiled without per-byte shadow checks
+ * (asan_ignore.txt). Linked with -Wl,--wrap=gf_state_save,--wrap=gf_state_load,--wrap=gf_state_time_us, every
+ * call of the code under test (the FMU instance layer) comes here first: the whole range the walk may read or
+ * write must be addressable, else the standard ASan report (heap-buffer-overflow, use-after-free, ... with the
+ * allocation and free stacks) is raised at the first bad byte, as the per-byte check would have, but for any
+ * byte of the range, not only the ones a particular image makes the walk reach. */
+#include <sanitizer/asan_interface.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "gapfinder/snn.h"
+
+gf_status __real_gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size);
+gf_status __real_gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
+                               size_t msg_len);
+int64_t __real_gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size);
+gf_status __wrap_gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size);
+gf_status __wrap_gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
+                               size_t msg_len);
+int64_t __wrap_gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size);
+
+/* The walks touch bytes [0, size) of an image of the model's size, nothing of another size. */
+__attribute__((noinline)) static void guard(const gf_model *model, const void *buffer, size_t size, int is_write) {
+  if (!model || !buffer || size < gf_state_size(model)) return;
+  if (!is_write && size != gf_state_size(model)) return;
+  void *bad = __asan_region_is_poisoned((void *)buffer, gf_state_size(model));
+  if (bad) __asan_report_error(__builtin_return_address(0), __builtin_frame_address(0), __builtin_frame_address(0),
+                               bad, is_write, 1);
+}
+
+gf_status __wrap_gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size) {
+  if (data) guard(model, buffer, size, 1);
+  return __real_gf_state_save(model, data, buffer, size);
+}
+
+gf_status __wrap_gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
+                               size_t msg_len) {
+  if (data) guard(model, buffer, size, 0);
+  return __real_gf_state_load(model, data, buffer, size, msg, msg_len);
+}
+
+int64_t __wrap_gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size) {
+  guard(model, buffer, size, 0);
+  return __real_gf_state_time_us(model, buffer, size);
+}
