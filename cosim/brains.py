@@ -107,7 +107,12 @@ class Brain(Protocol):
         ...
 
     def recorded_spikes(self) -> Spikes | None:
-        """The spike list of the last step, where the host can record it."""
+        """The spike list of the last step (of the populations asked for by record_only), where the host can
+        record it."""
+        ...
+
+    def record_only(self, populations: tuple[str, ...]) -> None:
+        """From now on, recorded_spikes() lists the spikes of these populations only (at first: of all)."""
         ...
 
     def close(self) -> None: ...
@@ -322,6 +327,12 @@ class FmuBrain:
                                     if v.name.startswith("spikes.") and not v.name.startswith("spikes.list_"))
             self._list_population = np.array([self.populations.index(name) if name in self.populations else -1
                                               for _, name in counters_by_vr], np.int32)
+            self._list_neuron = self._list_ids[1].view(np.int32)  # the values astype(np.int32) would give
+            self.record_only(self.populations)
+
+    def record_only(self, populations: tuple[str, ...]) -> None:
+        if self.spike_list:  # listed or not, by the FMU's population number
+            self._listed = np.array([p in populations for p in self.populations], bool)[self._list_population]
 
     def _checked(self, name: str, *fixed: object):
         """The FMU's FMI function `name` as FMPy loaded it (ctypes, argument types set), called with the `fixed`
@@ -396,11 +407,14 @@ class FmuBrain:
         return _merge(outputs)
 
     def _read_list(self, t0_us: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The spike list of the last doStep (which started at t0_us), as read: absolute time, population, neuron."""
+        """The listed spikes of the last doStep (which started at t0_us), of the populations recorded: absolute
+        time, population, neuron (copies)."""
         n, lost = self._list_head.tolist()
         self.spikes_lost += lost
-        return (self._list_t[:n] + np.int64(t0_us), self._list_population[self._list_ids[0, :n]],
-                self._list_ids[1, :n].astype(np.int32))
+        fmu_population = self._list_ids[0, :n]
+        kept = self._listed.take(fmu_population).nonzero()[0]
+        return (self._list_t.take(kept) + np.int64(t0_us), self._list_population.take(fmu_population.take(kept)),
+                self._list_neuron.take(kept))
 
     def spike_counts(self) -> np.ndarray:
         return self._counts  # a new array every step
@@ -444,6 +458,10 @@ class CoreBrain:
         self.snn.record(self.snn.neuron_count * (RECORD_CHUNK_US // STEP_GRID_US))
         self._counts = np.zeros(len(self.populations), np.int64)
         self._spikes: Spikes | None = None
+        self._listed: np.ndarray | None = None  # per population (None: all)
+
+    def record_only(self, populations: tuple[str, ...]) -> None:
+        self._listed = np.array([p in populations for p in self.populations], bool)
 
     def initial_output(self) -> BrainOutput:
         return self._read()
@@ -468,7 +486,11 @@ class CoreBrain:
                 recorded.append(self.snn.recorded())
             outputs.append(self._read())
         spikes = recorded[0] if len(recorded) == 1 else np.concatenate(recorded)  # each one a copy of the record
-        self._spikes = Spikes(spikes["t_us"], spikes["population"], spikes["neuron"])  # int64, int32, int32
+        t, population, neuron = spikes["t_us"], spikes["population"], spikes["neuron"]  # int64, int32, int32
+        if self._listed is not None:
+            keep = self._listed[population]
+            t, population, neuron = t[keep], population[keep], neuron[keep]
+        self._spikes = Spikes(t, population, neuron)
         return _merge(outputs)
 
     def spike_counts(self) -> np.ndarray:

@@ -188,6 +188,10 @@ class Bus:
         self._subscriptions.append(self.lcm.subscribe(channel, on_packet))
         return stats
 
+    def subscribe_raw(self, handler: Callable[[str, bytes], None]) -> None:
+        """Every packet of every channel, undecoded, to handler(channel, data) (a recorder's log)."""
+        self._subscriptions.append(self.lcm.subscribe(".*", handler))
+
     def publish(self, channel: str, msg: Any) -> None:
         self.lcm.publish(channel, lcm_codec.encode(msg))
 

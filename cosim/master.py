@@ -73,6 +73,7 @@ class CountingBus(Bus):
         # memq: one LCM subscription takes every packet and hands it to the subscribers of its channel (in the
         # order they subscribed), with the published message if the packet is one of this bus's own
         self._routes: dict[str, list[Callable[[str, bytes, object], None]]] = {}
+        self._raw: list[Callable[[str, bytes], None]] = []  # and then to every raw subscriber
         if self.memq:
             self._subscriptions.append(self.lcm.subscribe(".*", self._on_any))
 
@@ -107,6 +108,15 @@ class CountingBus(Bus):
         own = sent.popleft()[2] if sent and sent[0][:2] == (channel, data) else None
         for deliver in self._routes.get(channel, ()):
             deliver(channel, data, own)
+        for handler in self._raw:
+            handler(channel, data)
+
+    def subscribe_raw(self, handler: Callable[[str, bytes], None]) -> None:
+        """As Bus.subscribe_raw; on memq through this bus's one LCM subscription (after the decoded ones)."""
+        if self.memq:
+            self._raw.append(handler)
+        else:
+            super().subscribe_raw(handler)
 
     def subscribe(self, channel: str, message_type: type, handler: Handler, source: str | None = None,
                   first_seq: int | None = None) -> ChannelStats:
@@ -134,6 +144,7 @@ class CountingBus(Bus):
 
     def close(self) -> None:
         self._routes.clear()
+        self._raw.clear()
         super().close()
 
     def exchange(self, done: Callable[[], bool], timeout_s: float) -> bool:

@@ -28,7 +28,7 @@ MOTOR_COLUMNS = ("seq", "computed_us", "applied_us", "forward_velocity", "yaw_ra
                  "ofi_rate_hz")
 LOG_FILE = "run.lcmlog"
 _trajectory_row = operator.attrgetter(*TRAJECTORY_COLUMNS)
-PIXEL_BATCH = 1 << 16  # events whose pixels are gathered before they are counted into the event map
+PIXEL_BATCH = 1 << 16  # events held (as their frames' arrays) before they are counted into the event map
 SPOOL_ROWS = 1024  # rows held in memory before they go to their spool file (5 s of frames)
 CSV_ROWS = 16384  # rows formatted at a time when a CSV file is written
 
@@ -184,7 +184,7 @@ class Recorder:
         self.logged = 0
         self._log = lcm.EventLog(str(log_path), "w", overwrite=True)
         self._write_event = self._log.c_eventlog.write_event  # the C writer itself: one call less per message
-        self._raw = bus.lcm.subscribe(".*", self._on_raw)
+        bus.subscribe_raw(self._on_raw)
         self.populations = populations
         self._trajectory = Spool(scratch_path(folder, "trajectory"), _TRAJECTORY_DTYPE)
         self.last_sample: tuple | None = None
@@ -195,7 +195,9 @@ class Recorder:
         self.has_spike_record = False  # the brain reported spike lists (the C core, the FMI 3.0 FMU)
         self._width, self._height = width, height
         self._pixel_counts = np.zeros(width * height, np.int64)
-        self._pixels = np.empty(PIXEL_BATCH, np.int64)  # pixel index of each event not yet in _pixel_counts
+        # the columns and rows of the frames' events not yet in _pixel_counts (the frames' own arrays)
+        self._columns: list[np.ndarray] = []
+        self._rows: list[np.ndarray] = []
         self._queued = 0
         self.packets = 0
         self.events = 0
@@ -211,22 +213,22 @@ class Recorder:
         n = frame.count
         self.events += n
         self.dropped += frame.dropped
-        if not n:
-            return
-        if self._queued + n > self._pixels.size:
-            self._count_pixels()
-            if n > self._pixels.size:
-                self._pixels = np.empty(n, np.int64)
-        pixels = self._pixels[self._queued:self._queued + n]
-        pixels[:] = frame.y
-        pixels *= self._width
-        pixels += frame.x
-        self._queued += n
+        if n:
+            self._columns.append(frame.x)
+            self._rows.append(frame.y)
+            self._queued += n
+            if self._queued >= PIXEL_BATCH:
+                self._count_pixels()
 
     def _count_pixels(self) -> None:
-        """Add the queued pixel indices to the event map (one bincount for many frames)."""
-        self._pixel_counts += np.bincount(self._pixels[:self._queued], minlength=self._pixel_counts.size)
-        self._queued = 0
+        """Add the queued events to the event map (one bincount for many frames)."""
+        if not self._queued:
+            return
+        pixels = np.concatenate(self._rows).astype(np.int64)
+        pixels *= self._width
+        pixels += np.concatenate(self._columns)
+        self._pixel_counts += np.bincount(pixels, minlength=self._pixel_counts.size)
+        self._columns, self._rows, self._queued = [], [], 0
 
     @property
     def event_map(self) -> np.ndarray:

@@ -150,7 +150,7 @@ class BrainNode(_Busy):
         super().__init__()
         self.bus = bus
         self.brain = brain
-        self._spike_mask = np.array([p in spike_populations for p in brain.populations], bool)
+        brain.record_only(spike_populations)
         self._population_names = list(brain.populations)  # one list for every NETWORK_ACTIVITY (never changed)
         self.period_us = frame_period_us
         self._on_output, self._on_activity, self._on_input = on_output, on_activity, on_input
@@ -209,19 +209,13 @@ class BrainNode(_Busy):
         self._start()
         out = self.brain.step(t0_us, t1_us, events)
         counts = self.brain.spike_counts()
-        spikes = self._selected(self.brain.recorded_spikes())
+        spikes = self.brain.recorded_spikes()
         self._stop()
         self._publish_motor(t1_us, out)
         self._publish_activity(t0_us, t1_us, counts, spikes)
         if self._on_activity:
             self._on_activity(t0_us, t1_us, counts, spikes)
         return out
-
-    def _selected(self, spikes: Spikes | None) -> Spikes | None:
-        if spikes is None:
-            return None
-        keep = self._spike_mask[spikes.population]
-        return Spikes(spikes.t_us[keep], spikes.population[keep], spikes.neuron[keep])
 
     def _publish_activity(self, t0: int, t1: int, counts: np.ndarray, spikes: Spikes | None) -> None:
         msg = gapfinder.network_activity_t()
