@@ -358,8 +358,8 @@ def encode_event_packet(packet: EventPacket) -> bytes:
                 raise EncodeError(f"event_packet_t.{name} cannot be encoded as {typename} "
                                   f"(got {getattr(packet, name)!r})") from None
         raise EncodeError(f"event_packet_t.count = {count} does not fit int32") from None
-    return b"".join((header, x.astype(">i2").tobytes(), y.astype(">i2").tobytes(), polarity.astype(np.int8).tobytes(),
-                     dt_us.astype(">i4").tobytes()))
+    return b"".join((header, x.astype(">i2").tobytes(), y.astype(">i2").tobytes(),
+                     polarity.astype(np.int8, copy=False).tobytes(), dt_us.astype(">i4").tobytes()))
 
 
 _WRITERS[EventPacket] = encode_event_packet

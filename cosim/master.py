@@ -105,7 +105,11 @@ class CountingBus(Bus):
 
     def _on_any(self, channel: str, data: bytes) -> None:
         sent = self._sent
-        own = sent.popleft()[2] if sent and sent[0][:2] == (channel, data) else None
+        own = None
+        if sent:
+            head = sent[0]
+            if head[1] == data and head[0] == channel:
+                own = sent.popleft()[2]
         for deliver in self._routes.get(channel, ()):
             deliver(channel, data, own)
         for handler in self._raw:

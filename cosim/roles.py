@@ -27,11 +27,9 @@ StateHook = Callable[[object], None]
 _wall, _cpu = time.perf_counter, time.thread_time
 
 
-def packet_of(frame: object) -> EventPacket:
-    """The LCM event packet of a world EventFrame (same fields)."""
-    return EventPacket(utime=frame.utime, seq=frame.seq, sensor_id=frame.sensor_id, width=frame.width,
-                       height=frame.height, dropped=frame.dropped, x=frame.x, y=frame.y,
-                       polarity=frame.polarity, dt_us=frame.dt_us)
+def packet_of(frame: tuple) -> EventPacket:
+    """The LCM event packet of a world EventFrame (the same fields in the same order)."""
+    return EventPacket(*frame)
 
 
 def _in_order(t: np.ndarray) -> bool:
@@ -160,7 +158,8 @@ class BrainNode(_Busy):
         bus.subscribe(channels.EVENTS_DELAYED, EventPacket, self._on_packet)
 
     def _on_packet(self, _channel: str, packet: EventPacket) -> None:
-        t = packet.utime + self.period_us + packet.dt_us.astype(np.int64)
+        t = packet.dt_us.astype(np.int64)
+        t += packet.utime + self.period_us
         events = Events(packet.x, packet.y, packet.polarity, t)  # the brains take the packet's integer types
         self._pending.append(events if _in_order(t) else events.sorted())
 

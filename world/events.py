@@ -21,18 +21,19 @@ from world.config import CameraConfig
 
 
 class EventFrame(NamedTuple):
-    """One camera update; fields as in the LCM type gapfinder.event_packet_t (a tuple: made every frame)."""
+    """One camera update; fields as in the LCM type gapfinder.event_packet_t, in the order of its lcm_codec class
+    EventPacket (a tuple: made every frame)."""
 
     utime: int                 # simulated time of the frame [us]
     seq: int
     sensor_id: int
     width: int
     height: int
+    dropped: int               # events removed by the cap
     x: np.ndarray              # int16, column, 0 = left
     y: np.ndarray              # int16, row, 0 = top
     polarity: np.ndarray       # int8, 1 = ON (brightness increase), 0 = OFF
     dt_us: np.ndarray          # int32, event time minus utime, <= 0
-    dropped: int               # events removed by the cap
 
     @property
     def count(self) -> int:

@@ -36,8 +36,9 @@ class KinematicBase:
         d, q = self._d, self._qpos
         yaw = q[2]
         vx, vy, w = self._v * math.cos(yaw), self._v * math.sin(yaw), self._w
-        contacts = [d.contact[i] for i in range(d.ncon)]
-        for _ in range(self.SWEEPS if contacts else 0):
+        n = d.ncon
+        contacts = [d.contact[i] for i in range(n)] if n else ()
+        for _ in range(self.SWEEPS if n else 0):
             for contact in contacts:
                 # the normal points from geom1 to geom2; turn it to point from the robot into the wall
                 sign = -1.0 if contact.geom2 == self._chassis else 1.0
