@@ -448,7 +448,6 @@ class CoreBrain:
     def __init__(self, config: BrainConfig, capacity: int = 1000) -> None:
         from cosim.snn import EVENT_DTYPE, Snn
 
-        self._event_dtype = EVENT_DTYPE
         self.snn = Snn(config.network, CORE_PROFILES[config.profile], CORE_INPUT_MODES[config.input_mode],
                        config.seed, **config.parameters)
         self.populations = tuple(self.snn.populations)
@@ -456,6 +455,7 @@ class CoreBrain:
         self.parameters = dict(config.parameters)
         self.capacity = min(capacity, self.snn.event_capacity)
         self.snn.record(self.snn.neuron_count * (RECORD_CHUNK_US // STEP_GRID_US))
+        self._batch = np.empty(self.capacity, EVENT_DTYPE)  # the events of one push, in the core's layout
         self._counts = np.zeros(len(self.populations), np.int64)
         self._spikes: Spikes | None = None
         self._listed: np.ndarray | None = None  # per population (None: all)
@@ -471,30 +471,28 @@ class CoreBrain:
         return BrainOutput(o.forward_velocity, o.yaw_rate, int(o.turning), int(o.winner), o.ofi_rate_hz)
 
     def step(self, t0_us: int, t1_us: int, events: Events) -> BrainOutput:
-        outputs, recorded = [], []
-        self._counts[:] = 0
+        outputs, recorded, counts = [], [], []
         for a, b, piece in _splits(t0_us, t1_us, events, self.capacity):
             if piece.count:
-                batch = np.empty(piece.count, dtype=self._event_dtype)
+                batch = self._batch[:piece.count]
                 batch["x"], batch["y"], batch["polarity"], batch["t_us"] = piece.x, piece.y, piece.polarity, piece.t_us
                 self.snn.push_events(batch)
             t = a
             while t < b:  # in chunks, so the spike record never overflows
                 t = min(t + RECORD_CHUNK_US, b)
                 self.snn.advance(t)
-                self._counts += np.fromiter(self.snn.spike_counts().values(), np.int64, len(self.populations))
+                counts.append(np.fromiter(self.snn.spike_counts().values(), np.int64, len(self.populations)))
                 recorded.append(self.snn.recorded())
             outputs.append(self._read())
+        self._counts = counts[0] if len(counts) == 1 else np.sum(counts, axis=0)
         spikes = recorded[0] if len(recorded) == 1 else np.concatenate(recorded)  # each one a copy of the record
-        t, population, neuron = spikes["t_us"], spikes["population"], spikes["neuron"]  # int64, int32, int32
         if self._listed is not None:
-            keep = self._listed[population]
-            t, population, neuron = t[keep], population[keep], neuron[keep]
-        self._spikes = Spikes(t, population, neuron)
+            spikes = spikes[self._listed[spikes["population"]]]
+        self._spikes = Spikes(spikes["t_us"], spikes["population"], spikes["neuron"])  # int64, int32, int32
         return _merge(outputs)
 
     def spike_counts(self) -> np.ndarray:
-        return self._counts.copy()
+        return self._counts  # a new array every step
 
     def recorded_spikes(self) -> Spikes | None:
         return self._spikes
