@@ -46,7 +46,9 @@ gf_fuzz_snn_target(fuzz_fmu3_input fuzz_fmu3_input.c ${CMAKE_SOURCE_DIR}/fmu/src
 gf_fuzz_snn_target(fuzz_fmu2_input fuzz_fmu2_input.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c
                    ${GF_FUZZ_FMU_SOURCES})
 gf_fuzz_snn_target(fuzz_fmu_state fuzz_fmu_state.c ${CMAKE_SOURCE_DIR}/fmu/src/fmi3_functions.c
-                   ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c ${GF_FUZZ_FMU_SOURCES})
+                   ${CMAKE_SOURCE_DIR}/fmu/src/fmi2_functions.c ${GF_FUZZ_FMU_SOURCES} gf_fuzz_data_untraced.c)
+target_compile_definitions(fuzz_fmu_state PRIVATE GF_FUZZ_UNTRACED_BASELINE)
+set_source_files_properties(gf_fuzz_data_untraced.c PROPERTIES COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
 gf_fuzz_snn_target(fuzz_snn_config fuzz_snn_config.c)
 
 # The LCM decoders: the generated C bindings compiled here with coverage; lcm_coretypes.h hands NULL to memcpy

@@ -45,6 +45,7 @@ static fmi2FMUstate base2, given2, now2;
 static uint8_t *image[2]; /* baseline images: [0] FMI 3.0, [1] FMI 2.0 */
 static size_t image_size[2];
 static uint8_t *scratch; /* as long as the longer image */
+extern int gf_fuzz_baseline_walks; /* the baseline's walks without comparison tracing (gf_fuzz_data_untraced.c) */
 
 /* A few events into each step: FMI 3.0 arrays, FMI 2.0 scalars (vr 10000 + field * 1000 + element). */
 enum { EVENTS = 40 };
@@ -217,6 +218,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     accepted = fmi3DeserializeFMUState(fmu3, bytes, n, &given3) == fmi3OK && fmi3SetFMUState(fmu3, given3) == fmi3OK;
     if (accepted) {
       steps3(1);
+      gf_fuzz_baseline_walks = 1;
       if (fmi3SetFMUState(fmu3, base3) != fmi3OK) abort();
     }
   } else {
@@ -224,12 +226,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                fmi2SetFMUstate(fmu2, given2) == fmi2OK;
     if (accepted) {
       steps2(1);
+      gf_fuzz_baseline_walks = 1;
       if (fmi2SetFMUstate(fmu2, base2) != fmi2OK) abort();
     }
   }
   /* A refused state left the instance as it was; after an accepted one (and a step), setting the baseline again
    * restored it bit for bit. */
+  gf_fuzz_baseline_walks = 1;
   if (!unchanged(v)) abort();
+  gf_fuzz_baseline_walks = 0;
   free(bytes);
   return 0;
 }

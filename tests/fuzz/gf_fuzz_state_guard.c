@@ -21,6 +21,19 @@ gf_status __wrap_gf_state_load(const gf_model *model, gf_data *data, const uint8
                                size_t msg_len);
 int64_t __wrap_gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size);
 
+#ifdef GF_FUZZ_UNTRACED_BASELINE
+/* fuzz_fmu_state: set while the harness restores or checks its baseline (gf_fuzz_data_untraced.c) */
+int gf_fuzz_baseline_walks;
+gf_status gf_untraced_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size);
+gf_status gf_untraced_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
+                                 size_t msg_len);
+#define SAVE (gf_fuzz_baseline_walks ? gf_untraced_state_save : __real_gf_state_save)
+#define LOAD (gf_fuzz_baseline_walks ? gf_untraced_state_load : __real_gf_state_load)
+#else
+#define SAVE __real_gf_state_save
+#define LOAD __real_gf_state_load
+#endif
+
 /* The walks touch bytes [0, size) of an image of the model's size, nothing of another size. */
 __attribute__((noinline)) static void guard(const gf_model *model, const void *buffer, size_t size, int is_write) {
   if (!model || !buffer || size < gf_state_size(model)) return;
@@ -32,13 +45,13 @@ __attribute__((noinline)) static void guard(const gf_model *model, const void *b
 
 gf_status __wrap_gf_state_save(const gf_model *model, const gf_data *data, uint8_t *buffer, size_t size) {
   if (data) guard(model, buffer, size, 1);
-  return __real_gf_state_save(model, data, buffer, size);
+  return SAVE(model, data, buffer, size);
 }
 
 gf_status __wrap_gf_state_load(const gf_model *model, gf_data *data, const uint8_t *buffer, size_t size, char *msg,
                                size_t msg_len) {
   if (data) guard(model, buffer, size, 0);
-  return __real_gf_state_load(model, data, buffer, size, msg, msg_len);
+  return LOAD(model, data, buffer, size, msg, msg_len);
 }
 
 int64_t __wrap_gf_state_time_us(const gf_model *model, const uint8_t *buffer, size_t size) {
