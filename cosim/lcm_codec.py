@@ -215,6 +215,10 @@ def _field_that_fails(msg: Any) -> str | None:
 _ACTIVITY_FINGERPRINT = gapfinder.network_activity_t._get_packed_fingerprint()
 _ACTIVITY_HEADER = struct.Struct(">8sqqqh")  # fingerprint, utime_start, utime_end, seq, num_populations
 _PACKED_MAX = 256  # longer numpy arrays are converted by numpy, shorter ones (and sequences) packed by struct
+# integer types whose every value a wire type holds: such arrays are converted by numpy at any length, unchecked
+_HELD = {">i2": frozenset(map(np.dtype, (np.int8, np.uint8, np.int16))),
+         ">i4": frozenset(map(np.dtype, (np.int8, np.uint8, np.int16, np.uint16, np.int32)))}
+_SPIKE_WIRE = (">i2", ">i4", ">i4")  # spike_population, spike_neuron, spike_dt_us
 
 
 @lru_cache(maxsize=64)
@@ -227,19 +231,25 @@ def _listed(values: Any) -> Any:
     return values.tolist() if type(values) is np.ndarray else values
 
 
+def _held(values: Any, wire: str) -> bool:
+    return type(values) is np.ndarray and values.dtype in _HELD[wire]
+
+
 def _converted(values: Any, wire: str) -> bytes:
-    """A long integer array as the big-endian wire type, checked and converted by numpy."""
+    """An integer array as the big-endian wire type, converted by numpy (its values checked unless its type is
+    held by the wire type)."""
     values = np.asarray(values)
-    info = np.iinfo(wire)
-    if values.dtype.kind not in "iu" or values.min() < info.min or values.max() > info.max:
-        raise ValueError(f"values do not fit {wire}")
+    if values.dtype not in _HELD[wire]:
+        info = np.iinfo(wire)
+        if values.dtype.kind not in "iu" or values.min() < info.min or values.max() > info.max:
+            raise ValueError(f"values do not fit {wire}")
     return values.astype(wire).tobytes()
 
 
 def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
     """The message's bytes, or None when a field needs the generated encoder's checks (which name it). struct
     packs the values and checks each one's type and range as lcm-gen's encoder does; numpy converts spike lists
-    longer than _PACKED_MAX."""
+    longer than _PACKED_MAX, and spike arrays of types the wire types hold at any length."""
     try:
         n, m = msg.num_populations, msg.num_spikes
         names = tuple(msg.population)
@@ -247,9 +257,10 @@ def _activity_bytes(msg: gapfinder.network_activity_t) -> bytes | None:
         if not (len(names) == len(counts) == n and len(population) == len(neuron) == len(dt) == m):
             return None
         head = _ACTIVITY_HEADER.pack(_ACTIVITY_FINGERPRINT, msg.utime_start, msg.utime_end, msg.seq, n)
-        if m > _PACKED_MAX:
+        spikes = (population, neuron, dt)
+        if m > _PACKED_MAX or all(map(_held, spikes, _SPIKE_WIRE)):
             return b"".join((head, _strings(names), struct.pack(f">{n}ii", *_listed(counts), m),
-                             _converted(population, ">i2"), _converted(neuron, ">i4"), _converted(dt, ">i4")))
+                             *map(_converted, spikes, _SPIKE_WIRE)))
         return b"".join((head, _strings(names), struct.pack(f">{n}ii{m}h{m}i{m}i", *_listed(counts), m,
                                                             *_listed(population), *_listed(neuron), *_listed(dt))))
     except (struct.error, TypeError, ValueError, AttributeError):

@@ -226,7 +226,9 @@ class BrainNode(_Busy):
         if spikes is None:
             msg.num_spikes, msg.spike_population, msg.spike_neuron, msg.spike_dt_us = 0, [], [], []
         else:
+            # population numbers index brain.populations, spike times lie within the step: in the wire's types
+            # (int16, int32) the codec writes them without a range check
             msg.num_spikes = len(spikes.t_us)
-            msg.spike_population, msg.spike_neuron = spikes.population, spikes.neuron
-            msg.spike_dt_us = spikes.t_us - t0
+            msg.spike_population, msg.spike_neuron = spikes.population.astype(np.int16), spikes.neuron
+            msg.spike_dt_us = (spikes.t_us - t0).astype(np.int32)
         self.bus.publish(channels.NETWORK_ACTIVITY, msg)
