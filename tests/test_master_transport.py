@@ -10,6 +10,7 @@ import time
 
 import lcm
 
+from cosim import lcm_bus
 from cosim.netns import loopback_namespace
 from master_runs import config, run
 
@@ -32,7 +33,9 @@ def test_replay_to_lcm_plays_the_run_log_onto_udpm(tmp_path):
     with loopback_namespace():
         bus = lcm.LCM(URL)
         received: list[bytes] = []
-        bus.subscribe("EVENTS_DELAYED", lambda _c, data: received.append(data))
+        # the project's queue depth: LCM's default of 30 drops packets when this thread is late under load
+        bus.subscribe("EVENTS_DELAYED", lambda _c, data: received.append(data)).set_queue_capacity(
+            lcm_bus.QUEUE_CAPACITY)
         stop = threading.Event()
 
         def listen() -> None:
