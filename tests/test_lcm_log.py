@@ -84,7 +84,8 @@ def test_log_read_back_and_replayed_in_order(loopback_netns, tmp_path):
     # replay with lcm-logplayer (selected channels) to a Python subscriber: the log's packets, in the log's order
     replayed: list[tuple[str, bytes]] = []
     subscriber = lcm_bus.open_lcm(URL)
-    subscriber.subscribe(".*", lambda channel, data: replayed.append((channel, data)))
+    subscriber.subscribe(".*", lambda channel, data: replayed.append((channel, data))).set_queue_capacity(
+        lcm_bus.QUEUE_CAPACITY)  # LCM's default queue of 30 drops packets when this process is starved of CPU
     player = subprocess.Popen(lcmlog.player_command(path, URL, speed=1.0, channels="EVENTS|ROBOT_STATE"),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 20
