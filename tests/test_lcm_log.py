@@ -78,8 +78,11 @@ def test_log_read_back_and_replayed_in_order(loopback_netns, tmp_path):
     remaining = iter(sent)
     assert all(packet in remaining for packet in recorded), "the log holds a packet not sent, or out of order"
     assert len(recorded) >= 0.95 * len(sent), f"the logger missed {len(sent) - len(recorded)} of {len(sent)}"
+    # LCM stamps each packet with the wall clock at reception; under load on this virtual machine consecutive
+    # stamps were once seen 16 us out of order, so the order is checked to within 1 ms
     stamps = [t for _, _, t in logged]
-    assert stamps == sorted(stamps)
+    assert all(b >= a - 1000 for a, b in zip(stamps, stamps[1:])), "receive stamps out of order by more than 1 ms"
+    assert stamps[-1] - stamps[0] >= 0.9 * PACKETS * 2500, "the stamps do not span the publishing time"
 
     # replay with lcm-logplayer (selected channels) to a Python subscriber: the log's packets, in the log's order
     replayed: list[tuple[str, bytes]] = []
