@@ -157,7 +157,7 @@ class Coordinator:
     def publish(self, step: int, t0_us: int = 0, t1_us: int = 0) -> None:
         self.bus.publish(channels.STEP_REQUEST, request(self.run_id, step, t0_us, t1_us))
 
-    def _check_processes(self, parts: tuple[str, ...], step: int) -> None:
+    def _check_processes(self, parts: tuple[str, ...], step: int, expired: bool = False) -> None:
         if self.failure:
             raise self.failure
         gone = self.watch() if self.watch else {}
@@ -166,6 +166,8 @@ class Coordinator:
         self.bus.drain()  # a node that answered and then left (STOP) is no failure
         for node, what in gone.items():
             if any(node_of(p) == node and (p, step) not in self.acks for p in parts):
+                if step == STOP and not expired:
+                    continue  # it leaves right after its STOP ack, which may still be on its way: the timeout bounds it
                 raise NodeFailure(node, f"node {node} {what}")
 
     def wait(self, step: int, parts: tuple[str, ...], timeout_s: float, repeat_s: float | None = None,
@@ -180,7 +182,7 @@ class Coordinator:
                 return {p: self.acks.pop((p, step)) for p in parts}
             now = time.monotonic()
             if now - began > timeout_s:
-                self._check_processes(parts, step)
+                self._check_processes(parts, step, expired=True)
                 node = node_of(missing[0])
                 raise NodeFailure(node, f"node {node} did not answer {step_name(step)} "
                                         f"({', '.join(missing)} missing) within {timeout_s:g} s")
