@@ -48,15 +48,29 @@ def poisson_rate_interval(count: int, exposure: float, z: float = Z95) -> tuple[
     return lo / exposure, hi / exposure
 
 
-def mean_interval(values: Sequence[float], z: float = Z95) -> tuple[float, float, float]:
-    """Mean and its normal-approximation 95 % interval; nan where there are too few values."""
+# two-sided 95 % quantiles of Student's t for 1..30 degrees of freedom (standard tables)
+T95 = (12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160, 2.145, 2.131,
+       2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042)
+
+
+def t95(dof: int) -> float:
+    """Two-sided 95 % quantile of Student's t; beyond the table its expansion in 1/dof (error < 1e-4)."""
+    if dof <= len(T95):
+        return T95[dof - 1]
+    z = Z95
+    return z + (z ** 3 + z) / (4 * dof) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * dof ** 2)
+
+
+def mean_interval(values: Sequence[float]) -> tuple[float, float, float]:
+    """Mean and its 95 % interval (Student's t: a few runs per configuration are common here); nan where there
+    are too few values."""
     v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
     if v.size == 0:
         return math.nan, math.nan, math.nan
     mean = float(v.mean())
     if v.size < 2:
         return mean, math.nan, math.nan
-    half = z * float(v.std(ddof=1)) / math.sqrt(v.size)
+    half = t95(v.size - 1) * float(v.std(ddof=1)) / math.sqrt(v.size)
     return mean, mean - half, mean + half
 
 

@@ -25,6 +25,14 @@ def test_poisson_interval_brackets_the_rate():
     assert analysis.poisson_rate_interval(0, 2.0)[0] == 0.0
 
 
+def test_mean_interval_uses_students_t():
+    mean, lo, hi = analysis.mean_interval([1.0, 2.0, 3.0])   # s = 1, n = 3: half width t(2) / sqrt(3)
+    assert mean == 2.0 and hi - mean == pytest.approx(4.303 / math.sqrt(3), abs=1e-9) and mean - lo == hi - mean
+    assert analysis.t95(30) == 2.042 and analysis.t95(31) == pytest.approx(2.0395, abs=1e-4)   # tables: 2.040
+    assert analysis.t95(1000) == pytest.approx(1.9623, abs=1e-4) and analysis.t95(10 ** 6) > analysis.Z95
+    assert all(math.isnan(v) for v in analysis.mean_interval([5.0])[1:])
+
+
 def test_authors_success_windows_and_their_unweighted_mean():
     density = np.array([0.0, 0.06, 0.12, 0.18, 0.24, 0.30, 0.36])
     success = np.array([1, 1, 1, 0, 0, 1, 1], dtype=bool)

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from cosim.analysis import mean_interval
 from cosim.experiments.common import au, finished, loop_job
 from cosim.rundir import write_atomic
@@ -87,10 +89,13 @@ def _figure(out: Path, by_config: dict[str, dict]) -> None:
 
     fig, (ax,) = figures.panel()
     names = list(by_config)
-    values = [by_config[n]["edge_clearance_mean_au"] for n in names]
-    ax.bar(range(len(names)), values, color="grey")
+    values = np.array([by_config[n]["edge_clearance_mean_au"] for n in names])
+    lo, hi = np.array([by_config[n]["edge_clearance_ci95"] for n in names], dtype=float).T  # nan with one run
+    ax.bar(range(len(names)), values, color="grey", yerr=[values - lo, hi - values], capsize=2,
+           error_kw={"lw": 0.8}, label="ours, 95 % interval")
     ax.axhline(6.0, color="black", lw=0.8, ls=":", label="paper ~6 a.u.")
     ax.set_xticks(range(len(names)), names, rotation=45, ha="right")
-    ax.set_ylabel("mean wall clearance, body edge (a.u.)")
-    ax.legend(frameon=False)
+    ax.set_ylabel("mean wall clearance,\nbody edge (a.u.)")
+    ax.set_ylim(0, 7.6)  # room for the legend above the bars and the paper's line
+    ax.legend(frameon=False, loc="upper center", ncols=2)
     figures.save(fig, out / "box_clearance.png")
