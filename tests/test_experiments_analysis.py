@@ -73,6 +73,10 @@ def test_narrowing_turning_point_and_section():
     assert turned and x_min == pytest.approx(-9.5)
     assert narrowing.section_width(x_min) == 3.0          # the [-11, -7] section, 7.5 a.u.
     assert narrowing.deepest(np.linspace(1, -5, 10)) == (pytest.approx(-5.0), False)
+    # a turn round in the start room (x > -3 m) is no heading back: the later drive down the corridor counts
+    wander = np.concatenate([np.linspace(1, -0.5, 20), np.linspace(-0.5, 2, 20), np.linspace(2, -9.5, 100),
+                             np.linspace(-9.5, -7.0, 20)])
+    assert narrowing.deepest(wander) == (pytest.approx(-9.5), True)
 
 
 def test_tunnel_window_ends_beyond_minus_35_m():

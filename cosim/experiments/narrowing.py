@@ -2,7 +2,9 @@
 15 a.u. down to 1.5 a.u. (environments-spec 2.4); the robot starts at (1, 0) facing down the corridor.
 
 Metrics (environments-spec 4.9): x_min, the most negative x reached before the robot first heads back (x rises
-more than 1 m above its running minimum), and the centre-line width of the section that holds x_min. The paper
+more than 1 m above its running minimum) inside the corridor, and the centre-line width of the section that holds
+x_min. A turn in the start room, before the corridor, is not a heading back here (the spec's rule counts it, and a
+robot that turns round at the start and then drives down the corridor would score the start room). The paper
 expects, with n_connect = 4, no entry into sections of 10 a.u. or less; the smallest passable angle is
 (2 n_connect + 1) x 2.2 degrees.
 """
@@ -23,6 +25,7 @@ from world.environments import NARROWING_SECTIONS
 NAME = "narrowing"
 TITLE = "narrowing tunnel: how far the robot goes against the INT->WTA neighbour count"
 TURN_BACK_M = 1.0
+CORRIDOR_X = NARROWING_SECTIONS[0][0]  # the start room ends and the corridor begins here [m]
 
 
 @dataclass(frozen=True)
@@ -47,9 +50,9 @@ def plan(size_name: str, runs: int | None = None) -> list[Job]:
 
 
 def deepest(x: np.ndarray) -> tuple[float, bool]:
-    """x_min before the first turning back, and whether the robot turned back."""
+    """x_min before the first turning back in the corridor, and whether the robot turned back."""
     running = np.minimum.accumulate(x)
-    back = np.flatnonzero(x > running + TURN_BACK_M)
+    back = np.flatnonzero((x > running + TURN_BACK_M) & (running < CORRIDOR_X))
     return (float(running[back[0]]), True) if back.size else (float(running[-1]), False)
 
 
