@@ -728,6 +728,7 @@ gf_fmu_status gf_fmu_state_load(gf_fmu *fmu, const uint8_t *buffer, size_t size)
 }
 
 gf_fmu_saved_state *gf_fmu_resize_state(gf_fmu_saved_state **slot, size_t size) {
+  if (*slot && (*slot)->size == size) return *slot; /* an importer updating its state: no new 0.7 MB block */
   gf_fmu_saved_state *s = realloc(*slot, sizeof(gf_fmu_saved_state) + size);
   if (!s) return NULL;
   s->size = size;
