@@ -189,6 +189,11 @@ void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, 
   sleeper_state(p, p->kind, d->plan[g], d->since[g], at, u, iex, iin, gain, itp, r);
 }
 
+/* An individual asleep for good (no wheel entry): an iaf one absorbs its inputs (absorb). */
+static inline int asleep_for_good(const gf_data *d, size_t wi, uint64_t bit, int32_t g) {
+  return (d->active[wi] & ~d->awake[wi] & bit) && d->wake_at[g] == GF_FOREVER;
+}
+
 void gf_derived_rebuild(const gf_model *m, gf_data *d) {
   memset(d->burst, 0, (size_t)m->total_burst_words * sizeof *d->burst);
   memset(d->inbox, 0, (size_t)m->total_words * sizeof *d->inbox);
@@ -198,7 +203,7 @@ void gf_derived_rebuild(const gf_model *m, gf_data *d) {
       const int32_t g = p->offset + j;
       const uint64_t bit = 1ULL << (j & 63);
       const int asleep = (d->active[p->word_off + (j >> 6)] & bit) && !(d->awake[p->word_off + (j >> 6)] & bit);
-      if (p->kind == GF_KIND_IAF && asleep && d->wake_at[g] == GF_FOREVER &&
+      if (p->kind == GF_KIND_IAF && asleep_for_good(d, (size_t)(p->word_off + (j >> 6)), bit, g) &&
           (d->buf[g] != 0 || d->buf[m->n_neurons + g] != 0))
         d->inbox[p->word_off + (j >> 6)] |= bit;
       if (d->plan[g] == GF_PLAN_NONE) continue;
@@ -447,7 +452,7 @@ static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w
   const int j = g - p->offset;
   const size_t wi = (size_t)(p->word_off + (j >> 6));
   const uint64_t bit = 1ULL << (j & 63);
-  if (p->kind == GF_KIND_IAF && (d->active[wi] & ~d->awake[wi] & bit) && d->wake_at[g] == GF_FOREVER)
+  if (p->kind == GF_KIND_IAF && asleep_for_good(d, wi, bit, g))
     d->inbox[wi] |= bit;
   else
     materialise(m, d, pi, g, at);
