@@ -169,24 +169,35 @@ class Bus:
         source: the channel whose messages this one relays (subscribed to first): a sequence number far beyond what
         it has sent is foreign. first_seq: the sender's first sequence number, for a subscription made before the sender
         starts (missing first packets are lost); None: whatever arrives first."""
+        decode, stats, accept = self._channel(channel, message_type, handler, source, first_seq)
+
+        def on_packet(received_channel: str, data: bytes) -> None:
+            msg = decode_counted(decode, stats, received_channel, data)
+            if msg is not None:
+                accept(received_channel, msg)
+
+        # LCM anchors the channel expression (^...$), so "EVENTS" does not also catch "EVENTS_DELAYED".
+        self._subscriptions.append(self.lcm.subscribe(channel, on_packet))
+        return stats
+
+    def _channel(self, channel: str, message_type: type, handler: Handler, source: str | None,
+                 first_seq: int | None) -> tuple[Callable[[bytes], Any], ChannelStats, Handler]:
+        """What a subscription of `channel` needs: the decoder of its type, its counters (shared by every
+        subscription of the channel) and accept(channel, message), which counts a decoded message, drops it if its
+        sequence number says duplicate or foreign, and hands it on to `handler`."""
         decode = lcm_codec.decoder_for(message_type)
         stats = self.stats.setdefault(channel, ChannelStats(last_seq=None if first_seq is None else first_seq - 1))
         if source is not None:
             stats.source = self.stats[source]
         has_seq = message_type is lcm_codec.EventPacket or "seq" in getattr(message_type, "__slots__", ())
 
-        def on_packet(received_channel: str, data: bytes) -> None:
-            msg = decode_counted(decode, stats, received_channel, data)
-            if msg is None:
-                return
+        def accept(received_channel: str, msg: Any) -> None:
             stats.received += 1
             if has_seq and not stats.note_seq(msg.seq):
                 return
             handler(received_channel, msg)
 
-        # LCM anchors the channel expression (^...$), so "EVENTS" does not also catch "EVENTS_DELAYED".
-        self._subscriptions.append(self.lcm.subscribe(channel, on_packet))
-        return stats
+        return decode, stats, accept
 
     def subscribe_raw(self, handler: Callable[[str, bytes], None]) -> None:
         """Every packet of every channel, undecoded, to handler(channel, data) (a recorder's log)."""

@@ -127,21 +127,14 @@ class CountingBus(Bus):
         """As Bus.subscribe (exact channel names); on memq this bus's own messages arrive as published."""
         if not self.memq:
             return super().subscribe(channel, message_type, handler, source, first_seq)
-        decode = lcm_codec.decoder_for(message_type)
-        stats = self.stats.setdefault(channel, ChannelStats(last_seq=None if first_seq is None else first_seq - 1))
-        if source is not None:
-            stats.source = self.stats[source]
-        has_seq = message_type is lcm_codec.EventPacket or "seq" in getattr(message_type, "__slots__", ())
+        decode, stats, accept = self._channel(channel, message_type, handler, source, first_seq)
 
         def deliver(received_channel: str, data: bytes, msg: object) -> None:
             if type(msg) is not message_type:  # not published by this bus: validated as on any Bus
                 msg = decode_counted(decode, stats, received_channel, data)
                 if msg is None:
                     return
-            stats.received += 1
-            if has_seq and not stats.note_seq(msg.seq):
-                return
-            handler(received_channel, msg)
+            accept(received_channel, msg)
 
         self._routes.setdefault(channel, []).append(deliver)
         return stats
