@@ -89,4 +89,5 @@ def test_printed_wiring_prefers_the_same_direction_in_both_populations():
         snn.push_events(moving_bar(direction))
         snn.advance(600_000)
         counts[direction] = snn.spike_counts()
-    assert counts[+1]["TDE_RL"] > 3 * counts[-1]["TDE_RL"]  # as printed, RL also prefers +x
+    assert counts[+1]["TDE_LR"] > 3 * counts[-1]["TDE_LR"]  # model spec 0.3 (3): LR prefers +x ...
+    assert counts[+1]["TDE_RL"] > 3 * counts[-1]["TDE_RL"]  # ... and as printed, RL also prefers +x
