@@ -13,6 +13,9 @@ from world.mjcf import build_mjcf
 
 # environments-spec.md appendix A: N -> (true coverage %, paper pixel density %)
 CALIBRATION = {100: (3.88, 8.80), 300: (11.16, 23.91), 499: (17.88, 36.17)}
+# the exact union area scatters by at most 0.13 points (s.d. per layout, appendix A); the JPEG count also depends
+# on the encoder build (a few per cent)
+TRUE_TOLERANCE_PCT, PIXEL_TOLERANCE_PCT = 0.3, 1.0
 
 
 def _layout(**kwargs):
@@ -50,8 +53,8 @@ def test_both_density_measures_match_the_calibration_table(count):
     layouts = [_layout(obstacle_count=count, seed=s) for s in range(2)]
     true = np.mean([true_coverage(lay) for lay in layouts]) * 100
     pixel = np.mean([paper_pixel_density(lay) for lay in layouts]) * 100
-    assert abs(true - true_pct) < 1.0
-    assert abs(pixel - pixel_pct) < 1.0
+    assert abs(true - true_pct) < TRUE_TOLERANCE_PCT
+    assert abs(pixel - pixel_pct) < PIXEL_TOLERANCE_PCT
 
 
 def test_true_coverage_is_exact_for_overlapping_boxes():
