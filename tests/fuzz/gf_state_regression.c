@@ -5,7 +5,7 @@
  * and an input time near INT64_MAX overflowed the step computation. This program saves the state of a network
  * with one queued camera event, rewrites that event's target (to -1 and to 2^31 - 1) and its time (INT64_MAX)
  * in the image, and requires gf_state_load to refuse each with GF_ERR_SIZE and a message, and to leave the
- * network as it was (it still steps to the same outputs as an untouched copy).
+ * network as it was (the same state image as an untouched network, and the same outputs after stepping).
  * Prints "PASS ..." lines; exit 0 when all pass. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,19 +72,25 @@ int main(void) {
            (int)st, msg);
     failures += !ok;
   }
-  /* the refused loads left `copy` untouched: it equals a fresh network, and the good image still loads */
+  /* the refused loads left `copy` untouched: its state image is a fresh network's, it steps to the same outputs,
+   * and the good image still loads */
   gf_data *fresh = NULL;
   gf_outputs a, b;
-  if (gf_data_create(model, &fresh) || gf_advance(model, copy, 20000) || gf_advance(model, fresh, 20000)) return 1;
+  uint8_t *fresh_image = malloc(size);
+  if (!fresh_image || gf_data_create(model, &fresh) || gf_state_save(model, copy, bad, size) ||
+      gf_state_save(model, fresh, fresh_image, size))
+    return 1;
+  int same = !memcmp(bad, fresh_image, size);
+  if (gf_advance(model, copy, 20000) || gf_advance(model, fresh, 20000)) return 1;
   gf_get_outputs(model, copy, &a);
   gf_get_outputs(model, fresh, &b);
-  int same = !memcmp(&a, &b, sizeof a);
+  same = same && !memcmp(&a, &b, sizeof a);
   printf("%s refused images leave the network unchanged\n", same ? "PASS" : "FAIL");
   failures += !same;
   int loads = gf_state_load(model, fresh, image, size, msg, sizeof msg) == GF_OK;
   printf("%s the untouched image loads\n", loads ? "PASS" : "FAIL");
   failures += !loads;
   gf_data_free(fresh), gf_data_free(copy), gf_data_free(data), gf_model_free(model);
-  free(image), free(bad);
+  free(image), free(bad), free(fresh_image);
   return failures != 0;
 }
