@@ -19,10 +19,10 @@ from world import World, WorldConfig
 def _assert_same_run(local, remote) -> None:
     for name in FILES:
         assert remote.text(name) == local.text(name), name
-    for key in ("outcome", "time_s", "events", "events_dropped", "packets_lost", "motor_commands", "spikes",
-                "mean_clearance_m", "max_distance_m"):
-        if key in local.summary:
-            assert remote.summary[key] == local.summary[key], key
+    for key in ("outcome", "time_s", "end_us", "obstacle_id", "events", "events_dropped", "packets_lost",
+                "motor_commands", "spikes", "clearance_centre_mean_m", "clearance_surface_mean_m", "max_distance_m",
+                "path_length_m"):
+        assert remote.summary[key] == local.summary[key], key
 
 
 def test_fmu_brain_node_gives_the_in_process_run(tmp_path, loopback_netns):
