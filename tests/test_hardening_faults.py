@@ -17,6 +17,7 @@ import gapfinder
 from cosim import channels, lcm_bus
 from cosim.config import LinkConfig
 from cosim.lcm_codec import EventPacket, encode_event_packet
+from cosim.metrics import OUTCOMES
 from cosim.relay import Link
 import distributed_runs
 from hardening_faults import faults_in_log, run_options, run_with_fault_relay
@@ -87,7 +88,7 @@ def test_duplicates_reordering_and_delay_spikes_are_found_exactly(tmp_path, loop
     assert injected["spiked"] - 1 <= injected["spiked_released"] <= injected["spiked"]
     held = [seq for seq, added in logged.added_us.items() if base_us < added < base_us + spike_ms * 1000]
     assert held == [seq + 1 for seq in spiked]  # head-of-line: the packet behind each spike waited for it
-    assert run.summary["outcome"] in ("timed_out", "collision", "left_arena") and run.summary["end_us"] > 0
+    assert run.summary["outcome"] in OUTCOMES and run.summary["end_us"] > 0
 
 
 def test_a_long_delay_spike_stops_the_run_naming_the_brains_input_capacity(tmp_path, loopback_netns):
