@@ -113,9 +113,11 @@ def test_intersaccade_without_optic_flow():
     sp = snn.recorded()
     dec, inter = decisions(sp, snn)
     assert len(inter) > 60
-    assert 456 < inter.mean() < 506  # NEST: 481 +- 25 ms
+    # NEST: 481 +- 25 ms per intersaccade (spec A.6; the independent NEST 3.10 run of spec 9: 477 +- 19), so the mean
+    # of more than 60 is known to about +-3 ms; +-25 ms let a 5 % error in wta_tau_syn_in pass
+    assert abs(inter.mean() - 481) < 10
     wta, gi = len(pop_spikes(sp, snn, "WTA")), len(pop_spikes(sp, snn, "GI"))
-    assert 25 < gi / wta < 33  # ~29 GI spikes per WTA spike
+    assert 27 < gi / wta < 31  # NEST: ~29 (spec A.6), ~28 (spec 9) GI spikes per WTA spike
     assert len(pop_spikes(sp, snn, "ET")) == 0
     cols = pop_spikes(sp, snn, "WTA")["neuron"]
     assert (cols < 32).sum() > 10 and (cols >= 32).sum() > 10  # winners on both halves
