@@ -65,8 +65,18 @@ def test_mode_n_dc_window_from_the_latest_frame():
 
 
 def test_mode_n_cap_keeps_a_random_subset():
-    snn = Snn(input_mode="N", poisson_rate=0, et_poisson_rate=0, dc_event_cap=10)
-    xs, ys = np.meshgrid(np.arange(0, 128, 2), np.arange(0, 40, 2))
-    snn.push_events(events(xs.ravel(), ys.ravel(), np.full(xs.size, 5000)))
-    snn.advance(45_000)
-    assert snn.spike_counts()["SPTC"] == 10
+    """Spec 6.3: a uniformly random subset of the frame's events, without replacement, drawn from the run's seed."""
+    def kept(seed: int) -> list[int]:
+        snn = Snn(input_mode="N", poisson_rate=0, et_poisson_rate=0, dc_event_cap=10, seed=seed)
+        snn.record(1000)
+        xs, ys = np.meshgrid(np.arange(0, 128, 2), np.arange(0, 40, 2))  # one pixel in each of the 1280 macropixels
+        snn.push_events(events(xs.ravel(), ys.ravel(), np.full(xs.size, 5000)))
+        snn.advance(45_000)
+        sptc = snn.recorded()
+        sptc = sptc[sptc["population"] == snn.populations.index("SPTC")]
+        assert snn.spike_counts()["SPTC"] == 10 and set(sptc["t_us"]) == {39_800}
+        return sorted(sptc["neuron"].tolist())
+
+    first = kept(4)
+    assert len(set(first)) == 10 and first != list(range(10))  # ten macropixels, not the first ten events
+    assert kept(4) == first and kept(5) != first
