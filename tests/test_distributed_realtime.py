@@ -7,6 +7,7 @@ import json
 
 import pytest
 
+from cosim import channels
 import distributed_runs
 from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
 from master_runs import config
@@ -30,6 +31,8 @@ def test_real_time_run_is_paced_to_the_wall_clock_and_measures_the_added_latency
     assert rows[0]["t_us"] == "0" and frames + 1 - missed <= len(rows) <= frames + 1  # t = 0 and every frame
     rt = s["realtime"]
     assert rt["factor"] == factor
+    # the latency of every path: camera, relay (both ways) and brain
+    assert set(rt["latency_ms"]) == {channels.EVENTS, channels.EVENTS_DELAYED, channels.MOTOR, channels.MOTOR_DELAYED}
     for channel, figures in rt["latency_ms"].items():
         # every message arrives after its time stamp (never early), and well within the run
         assert figures["messages"] > 0.8 * frames, (channel, figures)
