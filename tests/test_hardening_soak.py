@@ -17,7 +17,7 @@ import time
 
 import pytest
 
-from cosim import paths
+from cosim import channels, paths
 from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
 
 SOAK = paths.REPO / "tests" / "hardening" / "soak.py"
@@ -63,6 +63,8 @@ def test_a_master_starved_of_cpu_in_real_time_loses_no_packet(tmp_path, loopback
     assert master.returncode == 0, stderr[-3000:]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["lcm_seq_gaps"] == {} and summary["packets_lost"] == 0
+    assert set(summary["lcm_channels"]) == {channels.EVENTS, channels.EVENTS_DELAYED, channels.MOTOR,
+                                            channels.MOTOR_DELAYED, channels.NETWORK_ACTIVITY}  # every watched one
     for channel, figures in summary["lcm_channels"].items():
         assert figures["lost"] == figures["duplicates"] == figures["foreign"] == 0, (channel, figures)
         # 200 per simulated second; the last relayed ones may still be on the line when the world ends
