@@ -70,9 +70,13 @@ def test_delay(tmp_path, scheduler):
     assert added["d30-both-200ms-000"] == (100000.0, 100000.0)
     curves = headline["curves"]["0.3"]
     assert set(curves) == {"sensor", "motor", "both"}
-    for points in curves.values():
+    for path, points in curves.items():
         assert [p["delay_ms"] for p in points] == [0.0, 200.0]
-        assert all(0 <= p["success"] <= 1 and p["success_ci95"][0] <= p["success"] for p in points)
+        for p in points:   # one run per point: its success is that run's outcome, its interval Wilson's of 1 run
+            run_id = "d30-none-0ms-000" if p["delay_ms"] == 0 else f"d30-{path}-200ms-000"
+            collided = json.loads((out / "runs" / run_id / "summary.json").read_text())["outcome"] == "collided"
+            assert (p["runs"], p["collisions"], p["success"]) == (1, int(collided), float(not collided)), run_id
+            assert p["success_ci95"] == pytest.approx([0.0, 0.79345] if collided else [0.20655, 1.0], abs=1e-5)
     motor = read_table(out / "runs" / "d30-none-0ms-000" / "motor.csv")
     turning = sum(row["turning"] != "0" for row in motor) / len(motor)
     assert 0 < turning < 1 and curves["both"][0]["turning_fraction"] == turning
