@@ -21,6 +21,8 @@ BRAIN_KINDS = ("fmi3", "fmi2", "c")
 NETWORKS = ("nest", "spinnaker")
 PROFILES = ("paper", "authors")
 INPUT_MODES = ("events", "dc")
+# brain settings with a field of their own in BrainConfig, also named as parameters by the SNN hosts
+BRAIN_SETTINGS = ("network", "profile", "input_mode", "seed")
 TRANSPORTS = ("memq", "udpm")
 MODES = ("in-process", "distributed", "realtime")
 MAX_DELAY_MS = 1000.0
@@ -59,10 +61,23 @@ def _seed(name: str, value: object) -> None:
 def ms_to_us(name: str, value_ms: float) -> int:
     """Whole microseconds of a millisecond value; more than three decimals is an error, not a rounding."""
     exact = _number(name, value_ms) * 1000.0
+    if not math.isfinite(exact):  # 1e306 ms is a finite number but no count of microseconds
+        _fail(name, "a finite number of milliseconds", value_ms)
     us = round(exact)
-    if abs(exact - us) > 1e-6 * max(1.0, abs(exact)):
+    # the tolerance only absorbs the binary representation of a decimal (0.1 * 1000 = 100.00000000000001)
+    if abs(exact - us) > 1e-9 * max(1.0, abs(exact)):
         _fail(name, "a whole number of microseconds (at most 3 decimals in ms)", value_ms)
     return us
+
+
+def seconds_to_us(name: str, value_s: float) -> int:
+    """Whole microseconds of a positive duration in seconds, at most MAX_DURATION_S."""
+    seconds = _number(name, value_s)
+    if not 0 < seconds <= MAX_DURATION_S:
+        _fail(name, f"within 0..{MAX_DURATION_S:g} s and positive", value_s)
+    if round(seconds * 1e6) < 1:
+        _fail(name, "at least 1 us", value_s)
+    return round(seconds * 1e6)
 
 
 def default_world() -> WorldConfig:
@@ -146,7 +161,12 @@ class BrainConfig:
         _choice("brain.profile", self.profile, PROFILES)
         _choice("brain.input_mode", self.input_mode, INPUT_MODES)
         _seed("brain.seed", self.seed)
+        if not isinstance(self.parameters, dict):
+            _fail("brain.parameters", "an object of parameter names and numbers", self.parameters)
         for name, value in self.parameters.items():
+            if name in BRAIN_SETTINGS:  # the brain's own field sets it; a parameter would override it unrecorded
+                _fail(f"brain.parameters.{name}", f"left out: {name} is a brain setting (brain.{name}, option "
+                                                   f"--{name.replace('_', '-')})", value)
             _number(f"brain.parameters.{name}", value)
 
 
@@ -174,9 +194,7 @@ class RunConfig:
 
         if not isinstance(self.world, WorldConfig):
             _fail("world", "a WorldConfig", self.world)
-        duration = _number("duration_s", self.duration_s)
-        if not 0 < duration <= MAX_DURATION_S:
-            _fail("duration_s", f"within 0..{MAX_DURATION_S:g} s and positive", self.duration_s)
+        seconds_to_us("duration_s", self.duration_s)
         step_us = ms_to_us("step_ms", self.step_ms)
         if not (0 < step_us <= MAX_STEP_MS * 1000 and step_us % STEP_GRID_US == 0):
             _fail("step_ms", f"a positive multiple of 0.1 ms up to {MAX_STEP_MS:g} ms", self.step_ms)
@@ -191,7 +209,7 @@ class RunConfig:
 
     @property
     def duration_us(self) -> int:
-        return round(self.duration_s * 1e6)
+        return seconds_to_us("duration_s", self.duration_s)
 
     @property
     def steps(self) -> int:

@@ -36,6 +36,9 @@ BAD_COMMANDS = [
     (RUN + ["--step", "0"], "step", "0"),
     (RUN + ["--step", "0.05"], "step", "0.05"),
     (RUN + ["--step", "2000"], "step", "2000"),
+    (RUN + ["--step", "1e306"], "step", "1e+306"),  # finite, but no count of microseconds
+    (RUN + ["--step", "999.99999"], "step", "999.99999"),  # 5 decimals, not rounded to 1000
+    (["run", "--quiet", "--duration", "1e-9"], "duration", "1e-09"),  # less than 1 us: a run of no step
     (RUN + ["--delay-sensor", "-1"], "delay", "-1"),
     (RUN + ["--delay-sensor", "1001"], "delay", "1001"),
     (RUN + ["--delay-sensor", "0.0001"], "delay", "0.0001"),
@@ -56,6 +59,9 @@ BAD_COMMANDS = [
     (RUN + ["--param", "tau_fac=abc"], "tau_fac", "abc"),
     (RUN + ["--param", "tau_fac=1e9"], "tau_fac", "1000000000"),
     (RUN + ["--param", "no_such_param=1"], "no_such_param", "no_such_param"),
+    (RUN + ["--param", "seed=3"], "seed", "3"),  # would override --seed unrecorded (FMU) or crash (C core)
+    (RUN + ["--param", "input_mode=1", "--fmi", "c"], "input_mode", "1"),
+    (RUN + ["--param", "network=1"], "network", "1"),
     (RUN + ["--mode", "quantum"], "mode", "quantum"),
     (RUN + ["--transport", "pigeon"], "transport", "pigeon"),
     (RUN + ["--brain-node", "java"], "brain-node", "java"),
@@ -165,6 +171,47 @@ def test_wrong_type_or_unknown_key_in_configuration(name, data, field, value):
         _check_message(str(err), field, value)
         return
     pytest.fail(f"{name}: accepted {text}")
+
+
+# (path of a field, bad value, value as the message shows it): nested fields the generic mutations do not reach
+BAD_NESTED_VALUES = [
+    ("brain.parameters", [], "[]"),
+    ("brain.parameters", 5, "5"),
+    ("world.start", 5, "5"),
+    ("world.start", True, "True"),
+    ("world.shading.light_direction", 1.5, "1.5"),
+    ("world.camera.hfov_deg", True, "True"),
+    ("world.camera.far_m", True, "True"),
+    ("world.shading.sky", False, "False"),
+    ("world.density", False, "False"),
+    ("world.obstacle_count", True, "True"),
+    ("world.camera.threshold_grey", 2**32 + 10, str(2**32 + 10)),  # a C int would see 10
+    ("world.camera.subcolumns", 2**31, str(2**31)),  # terabytes of rays
+    ("world.camera.width", 32767, "1073676289"),  # with height 32767: 8 GB per image
+]
+
+
+@pytest.mark.parametrize("path,value,shown", BAD_NESTED_VALUES, ids=[f"{p}={v!r}" for p, v, _ in BAD_NESTED_VALUES])
+def test_bad_nested_configuration_value(path, value, shown):
+    data = _base()
+    *parents, leaf = path.split(".")
+    node = data
+    for key in parents:
+        node = node[key]
+    node[leaf] = value
+    if leaf == "width":
+        node["height"] = value
+    with pytest.raises(UserError) as err:
+        runconfig.from_json(json.dumps(data))
+    _check_message(str(err.value), leaf, shown)
+
+
+def test_configuration_file_of_bytes_that_are_not_text(tmp_path):
+    path = tmp_path / "config.json"
+    path.write_bytes(bytes(range(128, 256)))
+    with pytest.raises(UserError) as err:
+        runconfig.load(path)
+    _check_message(str(err.value), "config", str(path))
 
 
 def test_node_with_a_bad_configuration_file_exits_with_one_line(tmp_path):

@@ -32,7 +32,7 @@ def _value(hint: Any, value: Any) -> Any:
             if value is not None and (dataclasses.is_dataclass(arm) or typing.get_origin(arm) is tuple):
                 return _value(arm, value)
         return value
-    if origin is tuple:
+    if origin is tuple and isinstance(value, list):  # JSON has no tuples; anything else is left to the check
         return tuple(value)
     return value
 
@@ -65,3 +65,5 @@ def load(path: Path) -> RunConfig:
         return from_json(Path(path).read_text())
     except OSError as err:
         raise UserError(f"--config {path}: {err.strerror}") from None
+    except UnicodeDecodeError:
+        raise UserError(f"--config {path} must be a JSON text file (got bytes that are not UTF-8)") from None
