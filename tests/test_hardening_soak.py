@@ -1,6 +1,6 @@
 """Soak, 2-minute version: a distributed real-time run (C brain node, box world) with memory sampled every 5 s:
-no memory growth, no lost packets, bounded latency. Outside the default test run (it takes 2 minutes of wall
-time, beyond the CI budget): GF_SOAK=1 .venv/bin/python -m pytest tests/test_hardening_soak.py -s.
+no memory growth, no lost packets, bounded latency. Part of the default test run and so of CI (2 minutes of wall
+time, little CPU); alone: .venv/bin/python -m pytest tests/test_hardening_soak.py -s.
 The 30-minute soak is `.venv/bin/python tests/hardening/soak.py --minutes 30 -- --world box` (docs/hardening.md).
 
 In the default run: what made the soak lose packets on a loaded machine, a master process starved of CPU in a
@@ -9,13 +9,10 @@ real-time run, done on purpose (SIGSTOP for 0.6 s, three times): nothing may be 
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
 import time
-
-import pytest
 
 from cosim import channels, paths
 from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
@@ -23,7 +20,6 @@ from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
 SOAK = paths.REPO / "tests" / "hardening" / "soak.py"
 
 
-@pytest.mark.skipif(not os.environ.get("GF_SOAK"), reason="2-minute soak: run with GF_SOAK=1 (outside the CI budget)")
 def test_two_minute_realtime_soak_keeps_memory_flat_and_loses_nothing(tmp_path):
     proc = subprocess.run([sys.executable, str(SOAK), "--minutes", "2", "--period", "5", "--out", str(tmp_path / "soak"),
                            "--", "--world", "box"], capture_output=True, text=True, timeout=600, cwd=paths.REPO)
