@@ -217,7 +217,9 @@ static void extreme_time_constants(void) {
       gf_config_init(&cfg, GF_NETWORK_NEST, GF_PROFILE_PAPER);
       cfg.value[i] = end ? p->max : p->min;
       gf_model *m = NULL;
-      if (gf_model_create(&cfg, &m, msg, sizeof msg) != GF_OK) continue;
+      const int built = gf_model_create(&cfg, &m, msg, sizeof msg) == GF_OK; /* a limit is an allowed value */
+      CHECK(built, "%s = %g, its limit, refused: %s", p->name, cfg.value[i], msg);
+      if (!built) continue;
       gf_data *d = NULL;
       CHECK(gf_data_create(m, &d) == GF_OK, "data");
       drive(m, d, 128, 40, 60000);
