@@ -65,6 +65,26 @@ def write_atomic(path: Path, data: bytes | str | Iterable[str]) -> None:
         raise
 
 
+def check_output(path: Path, option: str = "--out") -> None:
+    """A file the user named can be written: not a folder or a device (the rename would replace it), in a folder
+    that exists; a UserError naming `option` and the path otherwise."""
+    path = Path(path)
+    if path.exists() and not path.is_file():
+        raise UserError(f"{option} must be a regular file to write (got {str(path)!r}, which exists and is not one)")
+    if not path.parent.is_dir():
+        raise UserError(f"{option} folder {path.parent} does not exist (got {str(path)!r})")
+
+
+def write_output(path: Path, data: bytes | str | Iterable[str], option: str = "--out") -> None:
+    """write_atomic onto a file the user named (check_output); a place that cannot be written is a UserError."""
+    path = Path(path)
+    check_output(path, option)
+    try:
+        write_atomic(path, data)
+    except OSError as err:
+        raise UserError(f"{option} {str(path)!r} cannot be written ({err.strerror})") from None
+
+
 def to_json(obj: Any) -> str:
     return json.dumps(obj, indent=2, sort_keys=True, allow_nan=False) + "\n"
 

@@ -5,6 +5,7 @@ value and what is allowed, and a non-zero exit."""
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -73,6 +74,20 @@ BAD_COMMANDS = [
     (["experiment", "clutter", "--quick", "--runs", "0"], "runs", "0"),
     (["experiment", "clutter", "--quick", "--workers", "0"], "workers", "0"),
     (["replay", "/nonexistent/run.lcmlog"], "log", "/nonexistent/run.lcmlog"),
+    # {tmp}: the test's folder with the files of _input_files
+    (["replay", "{tmp}/random.lcmlog"], "LCM log", "random.lcmlog"),  # lcm reads any file as an empty log
+    (["replay", "{tmp}/random.lcmlog", "--to-lcm"], "LCM log", "random.lcmlog"),  # lcm-logplayer: exit 1
+    (["replay", "{tmp}/metadata_list.lcmlog"], "RUN_METADATA", "[1, 2]"),
+    (["replay", "{tmp}/period_text.lcmlog"], "period_us", "x"),
+    (["replay", "{tmp}/step_null.lcmlog"], "step_ms", "None"),
+    (["replay", "{tmp}/run.lcmlog", "--duration", "inf"], "duration", "inf"),
+    (["replay", "{tmp}/run.lcmlog", "--duration", "1e308"], "duration", "1e+308"),
+    (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/folder"], "out", "folder"),
+    (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/fifo"], "out", "fifo"),  # the rename would replace it
+    (["world-mjcf", "--out", "{tmp}/folder"], "out", "folder"),
+    (["world-mjcf", "--out", "{tmp}/fifo"], "out", "fifo"),  # as root, --out /dev/null replaced the device
+    (["world-mjcf", "--out", "{tmp}/file/world.xml"], "out", "file"),
+    (["world-figures", "--out", "{tmp}/file"], "out", "file"),
     (["spy", "--text", "--interval", "0"], "interval", "0"),
     (["spy", "--text", "--duration", "-1"], "duration", "-1"),
     (["log", "/tmp/x.lcmlog", "--duration", "-1"], "duration", "-1"),
@@ -83,6 +98,35 @@ BAD_COMMANDS = [
     (["nodes", "--for", "-1"], "for", "-1"),
     (["fmu", "info", "/nonexistent.fmu"], "fmu", "/nonexistent.fmu"),
 ]
+
+
+def _log(path, config_json: str | None) -> None:
+    """An LCM log of a run: its metadata (config_json, if given) and two empty event packets."""
+    import gapfinder
+    import lcm
+
+    log = lcm.EventLog(str(path), "w", overwrite=True)
+    if config_json is not None:
+        meta = gapfinder.run_metadata_t()
+        meta.config_json = config_json
+        log.write_event(0, "RUN_METADATA", meta.encode())
+    for seq in range(2):
+        packet = gapfinder.event_packet_t()
+        packet.utime, packet.seq = seq * 5000, seq
+        log.write_event(seq * 5000, "EVENTS", packet.encode())
+    log.close()
+
+
+def _input_files(tmp) -> None:
+    (tmp / "random.lcmlog").write_bytes(bytes(range(7, 256, 3)))
+    (tmp / "folder").mkdir()
+    (tmp / "file").write_text("a file, not a folder")
+    os.mkfifo(tmp / "fifo")
+    config = {"config": {"world": {"camera": {"period_us": 5000}}, "step_ms": 5.0}}
+    _log(tmp / "run.lcmlog", json.dumps(config))
+    _log(tmp / "metadata_list.lcmlog", "[1, 2]")
+    _log(tmp / "period_text.lcmlog", json.dumps({"config": {"world": {"camera": {"period_us": "x"}}}}))
+    _log(tmp / "step_null.lcmlog", json.dumps({"config": {"step_ms": None}}))
 
 
 def _names(field: str) -> list[str]:
@@ -106,6 +150,9 @@ def _check_message(message: str, field: str, value: str) -> None:
                                                                   for a, _, _ in BAD_COMMANDS])
 def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing a missed check starts may write into the repository
+    if any("{tmp}" in a for a in argv):
+        _input_files(tmp_path)
+        argv = [a.format(tmp=tmp_path) for a in argv]
     if argv[0] == "run":
         argv = argv + ["--out", str(tmp_path / "out")]
     try:

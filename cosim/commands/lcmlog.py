@@ -21,6 +21,8 @@ import lcm
 from cosim import lcm_bus, paths
 from cosim.errors import UserError
 
+LOG_MAGIC = bytes.fromhex("eda1da01")  # every event of an LCM log starts with it (lcm eventlog.c)
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("log", help="record LCM traffic to a log file (lcm-logger)", description=__doc__,
@@ -97,6 +99,22 @@ def record(path: Path, url: str, channels: str = ".*", duration_s: float | None 
     return path
 
 
+def check_log_file(path: Path) -> None:
+    """An existing file that starts as an LCM log (lcm's reader takes any other file for an empty log)."""
+    if not path.exists():
+        raise UserError(f"log file {path} does not exist")
+    if not path.is_file():
+        raise UserError(f"log must be an LCM log file (got {str(path)!r}, which is not a file)")
+    try:
+        with path.open("rb") as handle:
+            head = handle.read(len(LOG_MAGIC))
+    except OSError as err:
+        raise UserError(f"{path}: cannot read the log ({err.strerror})") from None
+    if head != LOG_MAGIC:
+        what = "an empty file" if not head else f"a file that starts with {head.hex()}, not {LOG_MAGIC.hex()}"
+        raise UserError(f"log must be an LCM log file (got {str(path)!r}, {what})")
+
+
 def summarize(path: Path) -> tuple[int, int]:
     """(messages, bytes) of a log file."""
     log = lcm.EventLog(str(path), "r")
@@ -110,8 +128,11 @@ def play_log(path: Path, url: str | None = None, speed: float = 1.0, channels: s
     """Publish the messages of the log `path` with their original spacing divided by `speed`; blocks until the
     end of the log or a signal; returns lcm-logplayer's exit status."""
     path = Path(path)
-    if not path.is_file():
-        raise UserError(f"log file {path} does not exist")
     if not speed > 0:
         raise UserError(f"replay speed must be > 0 (got {speed})")
-    return run_child(player_command(path, lcm_bus.resolve_url(url), speed, channels))
+    check_log_file(path)
+    url = lcm_bus.resolve_url(url)
+    status = run_child(player_command(path, url, speed, channels))
+    if status > 0:  # it says why on stderr; a signal (negative status) is the user's stop
+        raise UserError(f"lcm-logplayer exited with status {status} playing {path} (LCM URL {url!r})")
+    return status

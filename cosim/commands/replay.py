@@ -39,10 +39,10 @@ class Recording:
 def read_log(path: Path, channel: str | None) -> Recording:
     """The event packets, the run metadata and the last motor command time of a log."""
     import gapfinder
+    from cosim.commands.lcmlog import check_log_file
     from cosim.lcm_codec import DecodeError, decode, decode_event_packet
 
-    if not path.is_file():
-        raise UserError(f"log file {path} does not exist")
+    check_log_file(path)
     try:
         log = lcm.EventLog(str(path), "r")
     except (OSError, ValueError) as err:
@@ -72,12 +72,32 @@ def read_log(path: Path, channel: str | None) -> Recording:
     return Recording(by_channel[chosen], chosen, metadata, last_motor)
 
 
-def _brain_config(meta: dict | None, fmi: str | None) -> object:
+def _object(value: object, name: str) -> dict:
+    if not isinstance(value, dict):
+        raise UserError(f"the log's RUN_METADATA {name} must be a JSON object (got {str(value)[:80]!r})")
+    return value
+
+
+def _positive_int(section: dict, name: str, default: int) -> int:
+    value = section.get(name, default)
+    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+        raise UserError(f"the log's RUN_METADATA config.world.camera.{name} must be a positive integer "
+                        f"(got {value!r})")
+    return value
+
+
+def _run_settings(meta: dict | None) -> tuple[dict, int, int]:
+    """The run configuration of the log's metadata (empty without), its camera period [us] and events per frame."""
+    run = _object(_object(meta or {}, "message").get("config", {}), "config")
+    camera = _object(_object(run.get("world", {}), "config.world").get("camera", {}), "config.world.camera")
+    return (run, _positive_int(camera, "period_us", DEFAULT_PERIOD_US),
+            _positive_int(camera, "cap", DEFAULT_EVENTS_PER_FRAME))
+
+
+def _brain_config(run: dict, fmi: str | None) -> object:
     from cosim.config import BrainConfig
 
-    brain = (meta or {}).get("config", {}).get("brain", {})
-    if not isinstance(brain, dict):
-        raise UserError(f"the log's RUN_METADATA brain configuration is not an object (got {brain!r})")
+    brain = _object(run.get("brain", {}), "config.brain")
     brain = {**brain, **({"kind": BRAINS[fmi]} if fmi else {})}
     try:
         return BrainConfig(**brain)
@@ -89,22 +109,18 @@ def replay(recording: Recording, fmi: str | None = None, step_ms: float | None =
            duration_s: float | None = None) -> list[tuple]:
     """Motor rows (MOTOR_COLUMNS of the run folder) of the brain fed with the recording's packets."""
     from cosim.brains import open_brain
-    from cosim.config import ms_to_us
+    from cosim.config import ms_to_us, seconds_to_us
     from cosim.lcm_bus import Bus
     from cosim.roles import BrainNode
 
-    run = (recording.metadata or {}).get("config", {})
-    camera = run.get("world", {}).get("camera", {})
-    period = int(camera.get("period_us", DEFAULT_PERIOD_US))
-    cap = int(camera.get("cap", DEFAULT_EVENTS_PER_FRAME))
-    step_ms = step_ms if step_ms is not None else float(run.get("step_ms", 5.0))
-    step = ms_to_us("--step", step_ms)
+    run, period, cap = _run_settings(recording.metadata)
+    step_name = "--step" if step_ms is not None else "the log's RUN_METADATA config.step_ms"
+    step_ms = step_ms if step_ms is not None else run.get("step_ms", 5.0)
+    step = ms_to_us(step_name, step_ms)
     if step <= 0 or step % 100:
-        raise UserError(f"--step must be a positive multiple of 0.1 ms (got {step_ms})")
+        raise UserError(f"{step_name} must be a positive multiple of 0.1 ms (got {step_ms})")
     if duration_s is not None:
-        if not duration_s > 0:
-            raise UserError(f"--duration must be > 0 seconds (got {duration_s})")
-        end = round(duration_s * 1e6)
+        end = seconds_to_us("--duration", duration_s)
     elif recording.last_motor_us is not None:
         end = recording.last_motor_us
     else:
@@ -116,7 +132,7 @@ def replay(recording: Recording, fmi: str | None = None, step_ms: float | None =
                      msg.ofi_rate_hz))
 
     bus = Bus("memq://")
-    brain = open_brain(_brain_config(recording.metadata, fmi), step, period, cap)
+    brain = open_brain(_brain_config(run, fmi), step, period, cap)
     try:
         node = BrainNode(bus, brain, period, on_output=on_output)
         node.start()
@@ -157,19 +173,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.to_lcm:
-        from cosim.commands.lcmlog import play_log
+    from cosim.commands.lcmlog import check_log_file, play_log
 
+    if args.to_lcm:
         return play_log(args.log, args.lcm_url, args.speed)
     from cosim.recorder import MOTOR_COLUMNS, csv_text
-    from cosim.rundir import write_atomic
+    from cosim.rundir import check_output, write_output
 
+    out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
+    check_log_file(args.log)
+    check_output(out)  # before the replay, which can take long
     recording = read_log(args.log, args.channel)
     rows = replay(recording, args.fmi, args.step, args.duration)
-    out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
-    if not out.parent.is_dir():
-        raise UserError(f"--out folder {out.parent} does not exist")
-    write_atomic(out, csv_text(MOTOR_COLUMNS, rows))
+    write_output(out, csv_text(MOTOR_COLUMNS, rows))
     print(f"{len(rows)} motor commands from {len(recording.packets)} {recording.channel} packets", file=sys.stderr)
     print(out)
     return 0

@@ -4,10 +4,10 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 
+from cosim.errors import UserError
+from cosim.rundir import write_output
 from world.config import ENVIRONMENTS, ROBOT_MODELS, RobotConfig, WorldConfig
 
 
@@ -38,18 +38,23 @@ def write_mjcf(args: argparse.Namespace) -> int:
                       robot=RobotConfig(model=args.robot))
     text = World(cfg).mjcf
     out = args.out.resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, suffix=".xml")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(text)
-    os.replace(tmp, out)
+    _make_folder(out.parent, args.out)
+    write_output(out, text)
     print(out)
     return 0
+
+
+def _make_folder(folder: Path, option_value: Path) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise UserError(f"--out {str(option_value)!r}: cannot make the folder {folder} ({err.strerror})") from None
 
 
 def write_figures(args: argparse.Namespace) -> int:
     from world.figures import write_all
 
+    _make_folder(args.out, args.out)
     for path in write_all(args.out):
         print(path)
     return 0
