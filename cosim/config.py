@@ -80,6 +80,13 @@ def seconds_to_us(name: str, value_s: float) -> int:
     return round(seconds * 1e6)
 
 
+def positive_seconds(name: str, value_s: float) -> float:
+    """A wall-clock duration or interval of a command (no upper bound: a logger may run for days)."""
+    if not 0 < _number(name, value_s):
+        _fail(name, "a positive number of seconds", value_s)
+    return float(value_s)
+
+
 def default_world() -> WorldConfig:
     """The README's run: the cluttered arena at 10 % obstacle density."""
     from world import WorldConfig
@@ -201,6 +208,10 @@ class RunConfig:
         _choice("transport", self.transport, TRANSPORTS)
         if self.lcm_url is not None and self.transport != "udpm":
             _fail("lcm_url", "unset unless transport is udpm", self.lcm_url)
+        if self.lcm_url is not None:
+            from cosim.lcm_bus import check_url
+
+            check_url(self.lcm_url, "lcm_url")
         _choice("mode", self.mode, MODES)
 
     @property

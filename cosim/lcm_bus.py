@@ -15,8 +15,10 @@ but it drops a message when the subscription's queue is full, and LCM's default 
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import logging
 import os
+import re
 import select
 import time
 from bisect import bisect_right
@@ -32,6 +34,8 @@ from cosim.errors import UserError
 # of event packets (the kernel's rmem_max must allow it; 4 MiB here).
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 URL_ENV = "LCM_DEFAULT_URL"
+PROVIDERS = ("udpm", "memq", "file", "tcpq", "mpudpm")
+UDPM_OPTIONS = {"ttl": (0, 255), "recv_buf_size": (1, 2**31 - 1)}  # liblcm ignores any other (with a warning)
 # messages one subscription holds until the process handles them: 10 s at one message per 5 ms step (the time after
 # which a node leaves a silent run), at most ~40 MB of the largest event packets
 QUEUE_CAPACITY = 2000
@@ -55,9 +59,56 @@ def decode_counted(decode: Callable[[bytes], Any], stats: "ChannelStats", channe
         return None
 
 
+def check_url(url: str, option: str = "--lcm-url") -> str:
+    """An LCM URL that liblcm takes as meant: for a bad one it prints a line of its own and fails, a bad udpm
+    option it only warns about and ignores."""
+    provider, sep, rest = url.partition("://") if isinstance(url, str) else ("", "", "")
+    if not sep or provider not in PROVIDERS:
+        raise UserError(f"{option} must be an LCM URL PROVIDER://ADDRESS[?OPTIONS], PROVIDER one of "
+                        f"{', '.join(PROVIDERS)} (got {url!r})")
+    address, _, query = rest.partition("?")
+    options = dict(pair.partition("=")[::2] for pair in query.split("&") if pair)
+    if provider == "udpm":
+        host, _, port = address.partition(":")
+        try:
+            multicast = not host or ipaddress.IPv4Address(host).is_multicast
+        except ValueError:
+            multicast = False
+        if not multicast:
+            raise UserError(f"{option} address must be an IPv4 multicast address, 224.0.0.0 to 239.255.255.255 "
+                            f"(got {host!r} in {url!r})")
+        if port and not (port.isdigit() and 1 <= int(port) <= 65535):
+            raise UserError(f"{option} port must be within 1..65535 (got {port!r} in {url!r})")
+        for name, value in options.items():
+            if name not in UDPM_OPTIONS:
+                raise UserError(f"{option} option must be one of {', '.join(UDPM_OPTIONS)} (got {name!r} in {url!r})")
+            lo, hi = UDPM_OPTIONS[name]
+            if not (value.isdigit() and lo <= int(value) <= hi):
+                raise UserError(f"{option} option {name} must be an integer within {lo}..{hi} (got {value!r} in "
+                                f"{url!r})")
+    elif provider == "file" and options.get("mode", "r") == "r" and not os.path.isfile(address):
+        raise UserError(f"{option} file to read must be an existing LCM log (got {address!r} in {url!r})")
+    return url
+
+
 def resolve_url(url: str | None = None) -> str:
     """The LCM URL to use: an explicit one (--lcm-url), else $LCM_DEFAULT_URL, else DEFAULT_URL."""
-    return url or os.environ.get(URL_ENV) or DEFAULT_URL
+    if url:
+        return check_url(url)
+    if os.environ.get(URL_ENV):
+        return check_url(os.environ[URL_ENV], f"${URL_ENV}")
+    return DEFAULT_URL
+
+
+def check_channels(pattern: str, option: str = "--channels") -> str:
+    """A channel pattern LCM can subscribe with: a non-empty regular expression (LCM's are PCRE, as Python's)."""
+    try:
+        re.compile(pattern)
+    except re.error as err:
+        raise UserError(f"{option} must be a regular expression (got {pattern!r}: {err})") from None
+    if not pattern:
+        raise UserError(f"{option} must be a regular expression of channel names (got '')")
+    return pattern
 
 
 def add_url_argument(parser: argparse.ArgumentParser) -> None:

@@ -77,6 +77,7 @@ BAD_COMMANDS = [
     # {tmp}: the test's folder with the files of _input_files
     (["replay", "{tmp}/random.lcmlog"], "LCM log", "random.lcmlog"),  # lcm reads any file as an empty log
     (["replay", "{tmp}/random.lcmlog", "--to-lcm"], "LCM log", "random.lcmlog"),  # lcm-logplayer: exit 1
+    (["replay", ""], "log", "'.'"),
     (["replay", "{tmp}/metadata_list.lcmlog"], "RUN_METADATA", "[1, 2]"),
     (["replay", "{tmp}/period_text.lcmlog"], "period_us", "x"),
     (["replay", "{tmp}/step_null.lcmlog"], "step_ms", "None"),
@@ -90,6 +91,18 @@ BAD_COMMANDS = [
     (["world-figures", "--out", "{tmp}/file"], "out", "file"),
     (["spy", "--text", "--interval", "0"], "interval", "0"),
     (["spy", "--text", "--duration", "-1"], "duration", "-1"),
+    (["spy", "--text", "--interval", "nan", "--duration", "0.5", "--lcm-url", "memq://"], "interval", "nan"),
+    (["spy", "--text", "--channels", "[", "--lcm-url", "memq://"], "channels", "["),  # lcm's subscribe: None
+    (["spy", "--text", "--channels", "", "--lcm-url", "memq://"], "channels", "''"),
+    (["spy", "--screenshot", "{tmp}/folder"], "screenshot", "folder"),
+    (["log", "{tmp}/new.lcmlog", "--channels", "[", "--duration", "0.3"], "channels", "["),  # logged nothing
+    (["log", "{tmp}/folder", "--force", "--duration", "0.3"], "log", "folder"),
+    (["log", "{tmp}/fifo", "--force", "--duration", "0.3"], "log", "fifo"),
+    (["spy", "--text", "--duration", "0.3", "--lcm-url", "udpm://239.255.76.67:7667?ttl=abc"], "ttl", "abc"),
+    (["log", "{tmp}/new.lcmlog", "--lcm-url", "garbage"], "lcm-url", "garbage"),
+    (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:7667?bogus=1"], "option", "bogus"),
+    (RUN + ["--transport", "udpm", "--lcm-url", "udpm://10.0.0.1:7667"], "address", "10.0.0.1"),
+    (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:99999"], "port", "99999"),
     (["log", "/tmp/x.lcmlog", "--duration", "-1"], "duration", "-1"),
     (["world-mjcf", "--environment", "moon", "--out", "/tmp/x.xml"], "environment", "moon"),
     (["world-mjcf", "--environment", "clutter", "--density", "5", "--out", "/tmp/x.xml"], "density", "5"),
@@ -148,7 +161,7 @@ def _check_message(message: str, field: str, value: str) -> None:
 
 @pytest.mark.parametrize("argv,field,value", BAD_COMMANDS, ids=[" ".join(a[0:1] + a[4:] if a[0] == "run" else a)
                                                                   for a, _, _ in BAD_COMMANDS])
-def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capsys, tmp_path, monkeypatch):
+def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capfd, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing a missed check starts may write into the repository
     if any("{tmp}" in a for a in argv):
         _input_files(tmp_path)
@@ -159,7 +172,7 @@ def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capsys, 
         code = cli.main(argv)
     except SystemExit as exit_:
         code = exit_.code
-    captured = capsys.readouterr()
+    captured = capfd.readouterr()  # the file descriptors: what liblcm or a child prints counts too
     assert code not in (0, None), f"accepted: {argv}\n{captured.out[-500:]}"
     _check_message(captured.err, field, value)
 

@@ -19,7 +19,9 @@ from pathlib import Path
 import lcm
 
 from cosim import lcm_bus, paths
+from cosim.config import positive_seconds
 from cosim.errors import UserError
+from cosim.rundir import check_output
 
 LOG_MAGIC = bytes.fromhex("eda1da01")  # every event of an LCM log starts with it (lcm eventlog.c)
 
@@ -36,8 +38,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.duration is not None and args.duration <= 0:
-        raise UserError(f"--duration must be > 0 seconds (got {args.duration})")
+    if args.duration is not None:
+        positive_seconds("--duration", args.duration)
+    lcm_bus.check_channels(args.channels)
     path = record(args.file, lcm_bus.resolve_url(args.lcm_url), args.channels, args.duration, args.force)
     events, size = summarize(path)
     print(f"log: {path} ({events} messages, {size} bytes)")
@@ -83,9 +86,14 @@ def record(path: Path, url: str, channels: str = ".*", duration_s: float | None 
     path = path.resolve()
     if not path.parent.is_dir():
         raise UserError(f"log folder {path.parent} does not exist")
+    check_output(path, "log file")
     if path.exists() and not force:
         raise UserError(f"log file {path} exists: pass --force to overwrite it")
     partial = path.with_name(f".{path.name}.part")
+    try:  # here, not in lcm-logger, so that a folder it cannot write is named
+        partial.touch()
+    except OSError as err:
+        raise UserError(f"log file {path} cannot be written ({err.strerror})") from None
     status = run_child(logger_command(partial, url, channels), duration_s)
     if partial.exists():
         if status == 0 or partial.stat().st_size > 0:  # whatever was recorded is kept, even if the logger failed

@@ -17,6 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from cosim.config import positive_seconds
 from cosim.errors import UserError
 
 BRAIN_NODES = {"auto": None, "python": "python", "c": "c"}
@@ -107,10 +108,8 @@ def nodes(args: argparse.Namespace) -> int:
     from cosim.distributed import NodeSet
     from cosim.lcm_bus import resolve_url
 
-    if args.for_s is not None and not 0 < args.for_s < float("inf"):
-        raise UserError(f"--for must be a positive number of seconds (got {args.for_s!r})")
-    if args.for_s is not None and not args.for_s > 0:
-        raise UserError(f"--for must be a positive number of seconds (got {args.for_s:g})")
+    if args.for_s is not None:
+        positive_seconds("--for", args.for_s)
     config = _config(args)
     options = _options(args, config, realtime=False)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # leave through the finally below: the nodes stop too

@@ -180,8 +180,8 @@ def run(args: argparse.Namespace) -> int:
     from cosim.recorder import MOTOR_COLUMNS, csv_text
     from cosim.rundir import check_output, write_output
 
-    out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
     check_log_file(args.log)
+    out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
     check_output(out)  # before the replay, which can take long
     recording = read_log(args.log, args.channel)
     rows = replay(recording, args.fmi, args.step, args.duration)

@@ -24,7 +24,9 @@ from pathlib import Path
 from typing import Any
 
 from cosim import lcm_bus, lcm_codec, paths
+from cosim.config import positive_seconds
 from cosim.errors import UserError
+from cosim.rundir import check_output
 
 SPY_WINDOW_TITLE = "LCM Spy"
 
@@ -45,10 +47,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.interval <= 0:
-        raise UserError(f"--interval must be > 0 seconds (got {args.interval})")
-    if args.duration is not None and args.duration <= 0:
-        raise UserError(f"--duration must be > 0 seconds (got {args.duration})")
+    positive_seconds("--interval", args.interval)
+    if args.duration is not None:
+        positive_seconds("--duration", args.duration)
+    lcm_bus.check_channels(args.channels)
     url = lcm_bus.resolve_url(args.lcm_url)
     if args.text:
         return text_view(url, args.channels, args.interval, args.duration)
@@ -94,8 +96,7 @@ def _wait_for_window(display_env: dict[str, str], title: str, timeout_s: float) 
 def screenshot(url: str, png: Path, duration_s: float) -> None:
     """lcm-spy on a private Xvfb display; after duration_s, its window is saved to `png` (written atomically)."""
     png = png.resolve()
-    if not png.parent.is_dir():
-        raise UserError(f"--screenshot folder {png.parent} does not exist")
+    check_output(png, "--screenshot")
     xvfb = subprocess.Popen([_require("Xvfb"), "-displayfd", "1", "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     spy = None
