@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
 
 from cosim.errors import UserError
@@ -39,13 +41,18 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()  # a reader that went away shows here, not in the flush at exit
+        return code
     except UserError as err:
         sys.stderr.write(f"cosim {args.command}: error: {err}\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write(f"cosim {args.command}: interrupted\n")
         return 130
+    except BrokenPipeError:  # the reader went away (`cosim ... | head`): end quietly, as a command killed by SIGPIPE
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # the flush at exit has nowhere to fail
+        return 128 + signal.SIGPIPE
 
 
 if __name__ == "__main__":

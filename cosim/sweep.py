@@ -125,8 +125,25 @@ def execute(job: Job, runs_dir: str) -> dict:
 
 def folder_result(path: Path) -> dict:
     if status(path) == "finished":
-        return {"status": "finished", "summary": json.loads((path / SUMMARY).read_text())}
+        return {"status": "finished", "summary": read_summary(path)}
     return {"status": "failed", "error": read_failure(path)}
+
+
+def _json_object(path: Path, what: str, remedy: str) -> dict:
+    """The JSON object of a file of the sweep folder; a damaged one is named, with what to do about it."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as err:  # ValueError: not JSON, or bytes that are not UTF-8
+        data, reason = None, str(err)
+    else:
+        reason = f"got {type(data).__name__}"
+    if not isinstance(data, dict):
+        raise UserError(f"{path} must be the JSON object of {what} ({reason}); {remedy}")
+    return data
+
+
+def read_summary(path: Path) -> dict:
+    return _json_object(path / SUMMARY, "a finished run", "remove the run folder to run it again")
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -134,7 +151,7 @@ def folder_result(path: Path) -> dict:
 
 
 def read_failure(path: Path) -> str:
-    return (path / FAILED).read_text().strip() if (path / FAILED).exists() else "no summary.json and no FAILED"
+    return (path / FAILED).read_text(errors="replace").strip() if (path / FAILED).exists() else "no summary.json and no FAILED"
 
 
 def _remove_partials(runs: Path, run_id: str | None = None) -> None:
@@ -153,7 +170,10 @@ def _check_plan(out: Path, jobs: list[Job]) -> None:
     plan_path = out / PLAN_FILE
     plan = {j.run_id: j.params for j in jobs}
     if plan_path.exists():
-        earlier = json.loads(plan_path.read_text())["runs"]
+        earlier = _json_object(plan_path, "the sweep's plan", "remove it to start over").get("runs")
+        if not isinstance(earlier, dict):
+            raise UserError(f"{plan_path} must hold the sweep's runs as an object (got {str(earlier)[:80]!r}); "
+                            f"remove it to start over")
         for run_id, params in earlier.items():
             if run_id in plan and plan[run_id] != params:
                 raise UserError(f"--out {out} holds a different sweep: run {run_id} had factors {params}, "
@@ -179,7 +199,7 @@ def scan(jobs: list[Job], runs: Path, retry_failed: bool = False) -> list[Record
         path = runs / job.run_id
         state = status(path) if path.exists() else "pending"
         if state == "finished":
-            records.append(Record(job.run_id, job.params, "finished", json.loads((path / SUMMARY).read_text())))
+            records.append(Record(job.run_id, job.params, "finished", read_summary(path)))
             continue
         if state == "failed":
             reason = read_failure(path)
@@ -320,7 +340,7 @@ def _client(scheduler: str | None, workers: int | None):
     if scheduler:
         try:
             return Client(scheduler, timeout="10s"), None
-        except (OSError, TimeoutError) as err:
+        except (OSError, TimeoutError, ValueError) as err:  # ValueError: not an address ("missing port number")
             raise UserError(f"--scheduler {scheduler}: cannot connect ({err})") from None
     n = workers or default_workers()
     with dask.config.set({"distributed.scheduler.allowed-failures": WORKER_CRASH_RETRIES}):

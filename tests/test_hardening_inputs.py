@@ -9,6 +9,7 @@ import os
 import re
 import subprocess
 import sys
+import zipfile
 
 import pytest
 
@@ -110,6 +111,13 @@ BAD_COMMANDS = [
     (["world-mjcf", "--robot", "tank", "--out", "/tmp/x.xml"], "robot", "tank"),
     (["nodes", "--for", "-1"], "for", "-1"),
     (["fmu", "info", "/nonexistent.fmu"], "fmu", "/nonexistent.fmu"),
+    (["fmu", "info", "--file", "{tmp}/random.lcmlog"], "file", "random.lcmlog"),  # BadZipFile
+    (["fmu", "validate", "--file", "{tmp}/empty.zip"], "modelDescription.xml", "empty.zip"),  # KeyError
+    (["fmu", "info", "--file", "{tmp}/not_xml.fmu"], "modelDescription.xml", "not_xml.fmu"),
+    (["experiment", "clutter", "--quick", "--quiet", "--scheduler", "garbage", "--out", "{tmp}/sweep"], "scheduler",
+     "garbage"),  # ValueError from Dask
+    (["experiment", "clutter", "--quick", "--quiet", "--analyse-only", "--out", "{tmp}/damaged"], "sweep.json",
+     "damaged"),  # JSONDecodeError
 ]
 
 
@@ -140,6 +148,12 @@ def _input_files(tmp) -> None:
     _log(tmp / "metadata_list.lcmlog", "[1, 2]")
     _log(tmp / "period_text.lcmlog", json.dumps({"config": {"world": {"camera": {"period_us": "x"}}}}))
     _log(tmp / "step_null.lcmlog", json.dumps({"config": {"step_ms": None}}))
+    with zipfile.ZipFile(tmp / "empty.zip", "w"):
+        pass
+    with zipfile.ZipFile(tmp / "not_xml.fmu", "w") as archive:
+        archive.writestr("modelDescription.xml", "<fmiModelDescription")
+    (tmp / "damaged").mkdir()
+    (tmp / "damaged" / "sweep.json").write_text('{"runs": {"clutter-0')  # cut off mid-write
 
 
 def _names(field: str) -> list[str]:
@@ -175,6 +189,28 @@ def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capfd, t
     captured = capfd.readouterr()  # the file descriptors: what liblcm or a child prints counts too
     assert code not in (0, None), f"accepted: {argv}\n{captured.out[-500:]}"
     _check_message(captured.err, field, value)
+
+
+@pytest.mark.parametrize("damage", ["summary not json", "summary a list", "trajectory lost"])
+def test_damaged_run_of_a_sweep_folder_is_named(damage, capfd, tmp_path, monkeypatch):
+    from cosim.experiments import module
+
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "runs" / module("clutter").plan("quick", None)[0].run_id
+    run.mkdir(parents=True)
+    (run / "summary.json").write_text({"summary not json": "{", "summary a list": "[]"}.get(damage, "{}"))
+    code = cli.main(["experiment", "clutter", "--quick", "--quiet", "--analyse-only", "--out", str(tmp_path)])
+    assert code == 2
+    _check_message(capfd.readouterr().err, "summary.json" if damage.startswith("summary") else "trajectory.csv",
+                   str(run))
+
+
+def test_a_reader_that_goes_away_ends_the_command_quietly():
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "fmu", "info", "fmi3"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=paths.REPO)
+    proc.stdout.close()  # as `cosim fmu info | head -1` does after its line
+    stderr = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 141 and stderr == "", stderr  # 128 + SIGPIPE, as a command the pipe killed
 
 
 def _base() -> dict:

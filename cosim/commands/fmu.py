@@ -36,11 +36,43 @@ def _targets(args: argparse.Namespace) -> list[Path]:
             raise UserError("give either kinds or --file, not both")
         if not args.file.is_file():
             raise UserError(f"--file must be an existing .fmu file (got {str(args.file)!r})")
-        return [args.file]
+        return [_check_fmu(args.file)]
     for kind in args.kind:
         if kind not in KINDS:
             raise UserError(f"kind must be one of {', '.join(KINDS)} (got {kind!r})")
     return [fmu_paths.fmu_path(kind) for kind in (args.kind or KINDS)]
+
+
+def _check_fmu(path: Path) -> Path:
+    """An FMU the readers below can open: a zip archive with the modelDescription.xml of FMI 2.0 or 3.0."""
+    from lxml import etree
+
+    name = str(path)
+    try:
+        with zipfile.ZipFile(path) as archive:
+            text = archive.read("modelDescription.xml")
+    except zipfile.BadZipFile:
+        raise UserError(f"--file must be an FMU, a zip archive (got {name!r}, which is not one)") from None
+    except KeyError:
+        raise UserError(f"--file must be an FMU with a modelDescription.xml (got {name!r}, which has none)") from None
+    try:
+        root = etree.fromstring(text, etree.XMLParser(resolve_entities=False, no_network=True))
+    except etree.XMLSyntaxError as err:
+        raise UserError(f"--file must be an FMU with an XML modelDescription.xml (got {name!r}: {err})") from None
+    version = root.get("fmiVersion", "")
+    if not version.startswith(("2.", "3.")):
+        raise UserError(f"--file must be an FMI 2.0 or 3.0 FMU (got {name!r}, fmiVersion {version!r})")
+    return path
+
+
+def _model_description(path: Path) -> object:
+    import fmpy
+
+    try:
+        return fmpy.read_model_description(str(path))
+    except Exception as err:  # FMPy raises plain Exceptions for what it cannot read
+        reason = " ".join(str(err).split())  # FMPy's validation errors come as several lines
+        raise UserError(f"--file {str(path)!r} has a model description FMPy cannot read ({reason})") from None
 
 
 def run_build(args: argparse.Namespace) -> int:
@@ -109,7 +141,7 @@ def run_info(args: argparse.Namespace) -> int:
         print(markdown_table(fmu_paths.fmu_path("fmi3")))
         return 0
     for path in _targets(args):
-        md = fmpy.read_model_description(str(path))
+        md = _model_description(path)
         cs = md.coSimulation
         print(f"{path}\n  FMI {md.fmiVersion} co-simulation, model {md.modelName}, identifier {cs.modelIdentifier}")
         print(f"  instantiation token {md.guid}")

@@ -49,7 +49,11 @@ def run_experiment(name: str, out: Path, size: str = "default", runs: int | None
                 for j in jobs]
     result = run_sweep(jobs, out, scheduler=scheduler, workers=workers, retry_failed=retry_failed,
                        progress=progress, execute=execute)
-    headline = exp.analyse(result, Path(out))
+    try:
+        headline = exp.analyse(result, Path(out))
+    except FileNotFoundError as err:  # a finished run folder that lost a file (summary.json says finished)
+        raise UserError(f"a finished run lost a file the analysis reads ({err}); remove its run folder to run it "
+                        f"again") from None
     headline = json_safe({"experiment": name, "size": size, "runs_planned": len(jobs),
                           "runs_finished": len(result.finished), "runs_failed": len(result.failed),
                           "runs_pending": len(result.records) - len(result.finished) - len(result.failed), **headline})
