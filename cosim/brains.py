@@ -20,7 +20,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from fmpy.fmi1 import FMICallException
 
-from cosim import fmu_paths
+from cosim import fmu_drive, fmu_paths
 from cosim.config import BrainConfig, STEP_GRID_US
 from cosim.errors import UserError
 
@@ -193,13 +193,17 @@ class FmuBrain:
         self._spikes: Spikes | None = None
         self.sizes = network_sizes(config.network, config.profile)
         # an FMI 3.0 doStep takes up to events.capacity events, within the core's queue (parameter event_capacity)
+        if "event_capacity" in config.parameters:  # checked here: it sizes the input arrays before _open sets it
+            self._parameter("event_capacity", config.parameters["event_capacity"])
         queue = config.parameters.get("event_capacity", self._variables["event_capacity"].start)
         self.capacity = min(capacity, int(float(queue))) if self._fmi3 else FMI2_CAPACITY
+        self._messages: list[str] = []  # what the FMU logs while it is set up: why it refuses a configuration
         try:
             self._open(config)
         except FMICallException as err:  # the FMU refused the configuration and logged why
             self.close()
-            raise UserError(f"{self.path.name} refused the brain configuration: {err}") from None
+            why = "; ".join(m.partition(": ")[2] for m in self._messages) or str(err)
+            raise UserError(f"{self.path.name} refused the brain configuration: {why}") from None
         except BaseException:
             self.close()
             raise
@@ -215,7 +219,7 @@ class FmuBrain:
         cls = FMU3Slave if self._fmi3 else FMU2Slave
         self.fmu = cls(guid=self.description.guid, unzipDirectory=self._unzipped,
                        modelIdentifier=self.description.coSimulation.modelIdentifier, instanceName="brain")
-        self.fmu.instantiate()
+        fmu_drive.instantiate_with_log(self.fmu, self._fmi3, self._messages)
         if self._fmi3:
             self.fmu.enterConfigurationMode()
             self.fmu.setUInt64([self._vr("events.capacity"), self._vr("spikes.list_capacity")],
@@ -230,11 +234,13 @@ class FmuBrain:
         for name, value in {**settings, **config.parameters}.items():
             self._set_start(name, value)
         self.fmu.exitInitializationMode()
+        fmu_drive.stop_log(self.fmu, self._messages)  # from here on the FMU's messages are printed
         self._stepping = True
         self.parameters = self._read_parameters()
         self._prepare_io()
 
-    def _set_start(self, name: str, value: float) -> None:
+    def _parameter(self, name: str, value: float) -> object:
+        """The FMU's variable of a parameter the user set, with the value checked against it."""
         variable = self._variables.get(name)
         if variable is None or variable.causality != "parameter":
             known = [n for n, v in self._variables.items() if v.causality == "parameter"]
@@ -244,12 +250,16 @@ class FmuBrain:
         lo, hi = (float(b) if b is not None else None for b in (variable.min, variable.max))
         if (lo is not None and not float(value) >= lo) or (hi is not None and not float(value) <= hi):
             raise UserError(f"brain parameter {name} must be within {variable.min}..{variable.max} (got {value!r})")
+        if variable.type not in ("Real", "Float64") and float(value) != int(value):
+            raise UserError(f"brain parameter {name} must be an integer (got {value!r})")
+        return variable
+
+    def _set_start(self, name: str, value: float) -> None:
+        variable = self._parameter(name, value)
         kind = variable.type
         if kind in ("Real", "Float64"):
             (self.fmu.setReal if not self._fmi3 else self.fmu.setFloat64)([variable.valueReference], [float(value)])
             return
-        if float(value) != int(value):
-            raise UserError(f"brain parameter {name} must be an integer (got {value!r})")
         setter = {"Integer": "setInteger", "Int32": "setInt32", "UInt64": "setUInt64"}[kind]
         getattr(self.fmu, setter)([variable.valueReference], [int(value)])
 
@@ -424,6 +434,8 @@ class FmuBrain:
 
     def close(self) -> None:
         fmu = getattr(self, "fmu", None)
+        if fmu is not None:
+            fmu_drive.stop_log(fmu, self._messages)
         if fmu is not None and getattr(fmu, "component", None):
             try:
                 if self._stepping:  # fmiTerminate is only allowed once initialisation has finished

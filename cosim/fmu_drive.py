@@ -27,13 +27,13 @@ def spike_count_names(variables) -> tuple[str, ...]:
 # FMPy formats FMI 2.0 log messages (variadic) in a native proxy that holds ONE logger for the whole process: the
 # one registered last. A logger that goes away with its instance would leave it pointing at freed memory, and the
 # next message of any FMI 2.0 instance would crash the process. So this module registers one logger for the process
-# and routes each message by instance name: to the log of a runner that asked for one, else printed as FMPy does.
-_fmi2_logs: dict[bytes, list[str]] = {}
+# and routes each message by instance name: to the log of an instance that asked for one, else printed as FMPy does.
+_logs: dict[bytes, list[str]] = {}
 _fmi2_callbacks = None
 
 
 def _fmi2_message(env, name, status, category, message) -> None:
-    log = _fmi2_logs.get(name)
+    log = _logs.get(name)
     if log is None:
         from fmpy.fmi2 import printLogMessage
         printLogMessage(env, name, status, category, message)
@@ -56,6 +56,35 @@ def _fmi2_logging_callbacks():
         addLoggerProxy(ctypes.byref(callbacks))
         _fmi2_callbacks = callbacks
     return _fmi2_callbacks
+
+
+def instantiate_with_log(fmu, fmi3: bool, log: list[str]) -> None:
+    """Instantiate an FMPy slave with the FMU's messages ("category: message") appended to `log` until
+    stop_log; then they are printed as FMPy prints them. The instance gets a name no other logged one has."""
+    name = fmu.instanceName
+    while name.encode() in _logs:
+        name += "'"
+    fmu.instanceName = name
+    _logs[name.encode()] = log
+    if fmi3:
+        def on_message(env, status, category, message):
+            target = _logs.get(name.encode())
+            if target is None:
+                from fmpy.fmi3 import printLogMessage
+                printLogMessage(env, status, category, message)
+            else:
+                target.append(f"{category.decode()}: {message.decode()}")
+
+        fmu.instantiate(logMessage=on_message)
+    else:
+        fmu.instantiate(callbacks=_fmi2_logging_callbacks())
+
+
+def stop_log(fmu, log: list[str]) -> None:
+    """The FMU's messages are printed again (if `log` still receives them: a later instance may have its name)."""
+    name = fmu.instanceName.encode()
+    if _logs.get(name) is log:
+        del _logs[name]
 
 
 class FmuRunner:
@@ -98,21 +127,8 @@ class FmuRunner:
     def _instantiate(self) -> None:
         if self._log is None:
             self.fmu.instantiate()
-            return
-        log = self._log
-        if self.fmi3:
-            def on_message(env, status, category, message):
-                log.append(f"{category.decode()}: {message.decode()}")
-
-            self.fmu.instantiate(logMessage=on_message)
         else:
-            # a unique name routes this instance's messages to its log (the FMU reports the name it was given)
-            name = self.fmu.instanceName
-            while name.encode() in _fmi2_logs:
-                name += "'"
-            self.fmu.instanceName = name
-            _fmi2_logs[name.encode()] = log
-            self.fmu.instantiate(callbacks=_fmi2_logging_callbacks())
+            instantiate_with_log(self.fmu, self.fmi3, self._log)
 
     def _initialize(self, parameters: dict[str, float]) -> None:
         if self.fmi3:
@@ -220,8 +236,8 @@ class FmuRunner:
         if fmu is not None and getattr(fmu, "component", None):
             fmu.freeInstance()
             fmu.component = None
-        if fmu is not None and self._log is not None and _fmi2_logs.get(fmu.instanceName.encode()) is self._log:
-            del _fmi2_logs[fmu.instanceName.encode()]
+        if fmu is not None and self._log is not None:
+            stop_log(fmu, self._log)
         shutil.rmtree(self._unzipped, ignore_errors=True)
 
 

@@ -64,6 +64,9 @@ BAD_COMMANDS = [
     (RUN + ["--param", "seed=3"], "seed", "3"),  # would override --seed unrecorded (FMU) or crash (C core)
     (RUN + ["--param", "input_mode=1", "--fmi", "c"], "input_mode", "1"),
     (RUN + ["--param", "network=1"], "network", "1"),
+    (RUN + ["--param", "event_capacity=-1"], "event_capacity", "-1"),  # sized the FMU's arrays before the check
+    (RUN + ["--param", "et_mot_target=99"], "et_mot_target", "99"),  # the FMU's reason, not only its status
+    (RUN + ["--param", "et_mot_target=99", "--fmi", "2"], "et_mot_target", "99"),
     (RUN + ["--mode", "quantum"], "mode", "quantum"),
     (RUN + ["--transport", "pigeon"], "transport", "pigeon"),
     (RUN + ["--brain-node", "java"], "brain-node", "java"),
