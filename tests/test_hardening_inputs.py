@@ -208,6 +208,18 @@ def test_damaged_run_of_a_sweep_folder_is_named(damage, capfd, tmp_path, monkeyp
                    str(run))
 
 
+def test_replay_of_a_log_damaged_after_some_events_says_so(capfd, tmp_path):
+    path = tmp_path / "run.lcmlog"
+    _log(path, json.dumps({"config": {"step_ms": 5.0}}))
+    with path.open("ab") as log:
+        log.write(bytes.fromhex("eda1da01") + bytes(20) + b"not an event")  # LCM's reader stops here
+    code = cli.main(["replay", str(path), "--out", str(tmp_path / "motor.csv")])
+    err = capfd.readouterr().err
+    assert code == 0 and (tmp_path / "motor.csv").exists()
+    assert re.search(rf"{re.escape(str(path))} is damaged: LCM's reader stops \d+ bytes before its end; replaying "
+                     r"the 2 packets before that", err), err
+
+
 def test_a_reader_that_goes_away_ends_the_command_quietly():
     proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "fmu", "info", "fmi3"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, cwd=paths.REPO)

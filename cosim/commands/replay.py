@@ -34,6 +34,7 @@ class Recording:
     channel: str
     metadata: dict | None
     last_motor_us: int | None
+    unread_bytes: int = 0  # the bytes after a damaged event, where LCM's reader stops
 
 
 def read_log(path: Path, channel: str | None) -> Recording:
@@ -62,6 +63,7 @@ def read_log(path: Path, channel: str | None) -> Recording:
                     last_motor = decode(gapfinder.motor_command_t, event.data).utime
             except (DecodeError, json.JSONDecodeError) as err:
                 raise UserError(f"{path}: bad message on channel {event.channel}: {err}") from None
+        unread = log.size() - log.tell()
     except OSError as err:
         raise UserError(f"{path}: cannot read the log ({err})") from None
     finally:
@@ -69,7 +71,7 @@ def read_log(path: Path, channel: str | None) -> Recording:
     chosen = channel or (channels.EVENTS_DELAYED if by_channel[channels.EVENTS_DELAYED] else channels.EVENTS)
     if not by_channel.get(chosen):
         raise UserError(f"{path} holds no event packets on channel {chosen}")
-    return Recording(by_channel[chosen], chosen, metadata, last_motor)
+    return Recording(by_channel[chosen], chosen, metadata, last_motor, unread)
 
 
 def _object(value: object, name: str) -> dict:
@@ -184,6 +186,9 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
     check_output(out)  # before the replay, which can take long
     recording = read_log(args.log, args.channel)
+    if recording.unread_bytes:
+        print(f"cosim replay: warning: {args.log} is damaged: LCM's reader stops {recording.unread_bytes} bytes "
+              f"before its end; replaying the {len(recording.packets)} packets before that", file=sys.stderr)
     rows = replay(recording, args.fmi, args.step, args.duration)
     write_output(out, csv_text(MOTOR_COLUMNS, rows))
     print(f"{len(rows)} motor commands from {len(recording.packets)} {recording.channel} packets", file=sys.stderr)
