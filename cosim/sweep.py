@@ -34,6 +34,7 @@ from cosim.rundir import FAILED, SUMMARY, RunFolder, status, to_json, write_atom
 
 RUNS_DIR = "runs"
 PLAN_FILE = "sweep.json"
+MAX_WORKERS_PER_CORE = 4
 TABLE_FILE = "table.csv"
 TIMING_FILE = "timing.csv"
 LOCK_FILE = ".sweep.lock"
@@ -354,8 +355,10 @@ def run_sweep(jobs: list[Job], out: Path, *, scheduler: str | None = None, worke
               retry_failed: bool = False, progress: bool = True, execute: bool = True) -> SweepResult:
     """Run every job of `jobs` that has no result in `out` yet; returns the records of all jobs in plan order.
     execute=False only reads the folder (the runs without a result stay pending)."""
-    if workers is not None and (not isinstance(workers, int) or workers < 1):
-        raise UserError(f"--workers must be a positive integer (got {workers!r})")
+    most = MAX_WORKERS_PER_CORE * default_workers()
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= most):
+        raise UserError(f"--workers must be a positive integer, at most {most} ({MAX_WORKERS_PER_CORE} per core here; "
+                        f"each is a process) (got {workers!r})")
     out = Path(out)
     runs = out / RUNS_DIR
     try:

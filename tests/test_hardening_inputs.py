@@ -77,6 +77,10 @@ BAD_COMMANDS = [
     (["experiment", "nonsense"], "NAME", "nonsense"),
     (["experiment", "clutter", "--quick", "--runs", "0"], "runs", "0"),
     (["experiment", "clutter", "--quick", "--workers", "0"], "workers", "0"),
+    (["experiment", "clutter", "--quick", "--analyse-only", "--out", "{tmp}/sweep", "--workers", "100000"], "workers",
+     "100000"),  # each a process
+    (["experiment", "clutter", "--quick", "--analyse-only", "--out", "{tmp}/sweep", "--runs", "100000000"], "runs",
+     "100000000"),  # the plan alone: MemoryError
     (["replay", "/nonexistent/run.lcmlog"], "log", "/nonexistent/run.lcmlog"),
     # {tmp}: the test's folder with the files of _input_files
     (["replay", "{tmp}/random.lcmlog"], "LCM log", "random.lcmlog"),  # lcm reads any file as an empty log

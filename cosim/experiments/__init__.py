@@ -23,6 +23,7 @@ from cosim.sweep import LoopRun, SweepResult, run_sweep
 EXPERIMENTS = ("semd", "clutter", "gaps", "tunnels", "narrowing", "box", "robot_corridor", "delay")
 SIZE_NAMES = ("quick", "default", "paper")
 RESULTS_FILE = "results.json"
+MAX_RUNS = 100_000  # runs of one sweep (the largest paper size plans 2 592)
 
 
 def module(name: str) -> ModuleType:
@@ -43,6 +44,11 @@ def run_experiment(name: str, out: Path, size: str = "default", runs: int | None
     if runs is not None and (isinstance(runs, bool) or not isinstance(runs, int) or runs < 1):
         raise UserError(f"--runs must be a positive integer (got {runs!r})")
     exp = module(name)
+    if runs is not None:  # checked before the plan is made: a plan of 10^8 runs does not fit in memory
+        configurations = len(exp.plan(size, 1))
+        if runs * configurations > MAX_RUNS:
+            raise UserError(f"--runs must be at most {MAX_RUNS // configurations} for {name} at size {size} "
+                            f"({configurations} configurations, at most {MAX_RUNS} runs in one sweep) (got {runs})")
     jobs = exp.plan(size, runs)
     if keep_logs:
         jobs = [replace(j, config=replace(j.config, keep_log=True)) if isinstance(j.config, LoopRun) else j

@@ -76,12 +76,13 @@ def plan(size_name: str, runs: int | None = None) -> list[Job]:
     size = SIZES[size_name]
     n_adaptive = runs or size.adaptive_runs
     n_fixed = max(1, round(n_adaptive * 0.7)) if runs else size.fixed_runs
+    counts = obstacle_counts(n_adaptive)
     jobs = []
     for speed, n, brain in (("adaptive", n_adaptive, {}),
                             ("fixed", n_fixed, {"parameters": {"velocity_gain": 0.0,
                                                                "max_velocity": FIXED_COMMAND_M_S}})):
         for i in paired_indices(n_adaptive, n):
-            count = obstacle_counts(n_adaptive)[i]
+            count = counts[i]
             layout = f"clutter-n{count}-i{i}"
             job = loop_job(f"{speed}-{i:03d}-n{count}", {"speed": speed, "index": i, "obstacles": count},
                            {"environment": "clutter", "obstacle_count": count}, size.cap_s, brain, seed_key=layout)
