@@ -73,6 +73,11 @@ BAD_COMMANDS = [
     (RUN + ["--mode", "distributed", "--fmi", "3", "--brain-node", "c"], "brain", "c"),
     (RUN + ["--mode", "realtime", "--realtime-factor", "0"], "real-time", "0"),
     (RUN + ["--mode", "realtime", "--realtime-factor", "1000"], "real-time", "1000"),
+    # options the mode or the world would ignore
+    (RUN + ["--attach"], "attach", "in-process"),
+    (RUN + ["--mode", "distributed", "--realtime-factor", "2"], "realtime-factor", "distributed"),
+    (RUN + ["--world", "gaps", "--density", "0.2"], "density", "0.2"),
+    (RUN + ["--world", "box", "--obstacles", "3"], "obstacles", "3"),
     (["bench", "nonsense"], "benchmark", "nonsense"),
     (["experiment", "nonsense"], "NAME", "nonsense"),
     (["experiment", "clutter", "--quick", "--runs", "0"], "runs", "0"),
@@ -86,6 +91,8 @@ BAD_COMMANDS = [
     (["replay", "{tmp}/random.lcmlog"], "LCM log", "random.lcmlog"),  # lcm reads any file as an empty log
     (["replay", "{tmp}/random.lcmlog", "--to-lcm"], "LCM log", "random.lcmlog"),  # lcm-logplayer: exit 1
     (["replay", ""], "log", "'.'"),
+    (["replay", "{tmp}/run.lcmlog", "--to-lcm", "--step", "5"], "step", "5"),  # ignored before
+    (["replay", "{tmp}/run.lcmlog", "--speed", "4"], "speed", "4"),
     (["replay", "{tmp}/metadata_list.lcmlog"], "RUN_METADATA", "[1, 2]"),
     (["replay", "{tmp}/period_text.lcmlog"], "period_us", "x"),
     (["replay", "{tmp}/step_null.lcmlog"], "step_ms", "None"),

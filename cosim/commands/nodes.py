@@ -21,6 +21,7 @@ from cosim.config import positive_seconds
 from cosim.errors import UserError
 
 BRAIN_NODES = {"auto": None, "python": "python", "c": "c"}
+REALTIME_FACTOR = 1.0  # --realtime-factor unless given
 
 
 def add_distributed_options(p: argparse.ArgumentParser) -> None:
@@ -30,7 +31,7 @@ def add_distributed_options(p: argparse.ArgumentParser) -> None:
                    help="brain node program: python (cosim.nodes.brain: the FMU through FMPy, or the core through "
                         "ctypes), c (gf_brain_node: the core and liblcm, no Python; needs --fmi c), auto = c for "
                         "--fmi c, python otherwise (default: auto)")
-    d.add_argument("--realtime-factor", type=float, default=1.0, metavar="FACTOR",
+    d.add_argument("--realtime-factor", type=float, default=None, metavar="FACTOR",
                    help="--mode realtime: simulated seconds per wall-clock second, 0.01..100 (default: 1)")
     d.add_argument("--attach", action="store_true",
                    help="drive the nodes already running on the bus (started by `cosim nodes` with the same run "
@@ -49,8 +50,8 @@ def _options(args: argparse.Namespace, config: object, realtime: bool) -> object
     from cosim.distributed import NodeOptions, brain_node_for
 
     brain_node = BRAIN_NODES[args.brain_node] or brain_node_for(config)
-    options = NodeOptions(brain_node=brain_node, lcm_url=args.lcm_url,
-                          realtime_factor=args.realtime_factor if realtime else None)
+    factor = REALTIME_FACTOR if args.realtime_factor is None else args.realtime_factor
+    options = NodeOptions(brain_node=brain_node, lcm_url=args.lcm_url, realtime_factor=factor if realtime else None)
     options.check(config)
     return options
 

@@ -168,7 +168,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="motor output file (default: LOG with the suffix .replay_motor.csv)")
     p.add_argument("--to-lcm", action="store_true",
                    help="instead, play the whole log onto LCM with lcm-logplayer")
-    p.add_argument("--speed", type=float, default=1.0, help="--to-lcm: playback speed factor (default: 1)")
+    p.add_argument("--speed", type=float, default=None, help="--to-lcm: playback speed factor (default: 1)")
     p.add_argument("--lcm-url", default=None, metavar="URL", help="--to-lcm: LCM URL (default: $LCM_DEFAULT_URL "
                                                                   "or loopback multicast)")
     p.set_defaults(func=run)
@@ -177,8 +177,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from cosim.commands.lcmlog import check_log_file, play_log
 
+    # options of the other way to replay would be ignored
+    others = ("--speed", "--lcm-url") if not args.to_lcm else ("--channel", "--fmi", "--step", "--duration", "--out")
+    for option in others:
+        value = getattr(args, option[2:].replace("-", "_"))
+        if value is not None:
+            raise UserError(f"{option} must {'be left out with' if args.to_lcm else 'go with'} --to-lcm (got "
+                            f"{option} {value}{' with --to-lcm' if args.to_lcm else ' without it'})")
     if args.to_lcm:
-        return play_log(args.log, args.lcm_url, args.speed)
+        return play_log(args.log, args.lcm_url, 1.0 if args.speed is None else args.speed)
     from cosim.recorder import MOTOR_COLUMNS, csv_text
     from cosim.rundir import check_output, write_output
 

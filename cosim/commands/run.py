@@ -124,6 +124,9 @@ def config_from_args(args: argparse.Namespace) -> object:
 
     if args.obstacles is not None and args.density is not None:
         raise UserError("give --density or --obstacles, not both")
+    for option, value in (("--density", args.density), ("--obstacles", args.obstacles)):
+        if value is not None and args.world != "clutter":  # the world would ignore it
+            raise UserError(f"{option} must go with --world clutter (got {option} {value} with --world {args.world})")
     density = args.density
     if density is None and args.obstacles is None and args.world == "clutter":
         density = 0.10
@@ -181,6 +184,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # options of a node set that the mode would ignore
+    for option, given, modes in (("--attach", args.attach, ("distributed", "realtime")),
+                                 ("--brain-node", args.brain_node != "auto", ("distributed", "realtime")),
+                                 ("--realtime-factor", args.realtime_factor is not None, ("realtime",))):
+        if given and args.mode not in modes:
+            raise UserError(f"{option} must go with --mode {' or '.join(modes)} (got --mode {args.mode})")
     if args.mode != "in-process":  # world, relay and brain as separate processes
         from cosim.commands.nodes import run_distributed
 
