@@ -65,10 +65,23 @@ def write_atomic(path: Path, data: bytes | str | Iterable[str]) -> None:
         raise
 
 
+def check_path(path: Path, option: str = "--out") -> None:
+    """A path the user named that the OS and LCM can take: UTF-8 (LCM's log writer needs it), not too long."""
+    try:
+        str(path).encode()
+    except UnicodeEncodeError:
+        raise UserError(f"{option} must be a UTF-8 path (got {str(path)!r})") from None
+    try:
+        Path(path).exists()  # raises for what the OS refuses to look up (a name over 255 bytes)
+    except OSError as err:
+        raise UserError(f"{option} {str(path)!r} cannot be used ({err.strerror})") from None
+
+
 def check_output(path: Path, option: str = "--out") -> None:
     """A file the user named can be written: not a folder or a device (the rename would replace it), in a folder
     that exists; a UserError naming `option` and the path otherwise."""
     path = Path(path)
+    check_path(path, option)
     if path.exists() and not path.is_file():
         raise UserError(f"{option} must be a regular file to write (got {str(path)!r}, which exists and is not one)")
     if not path.parent.is_dir():
@@ -94,6 +107,7 @@ class RunFolder:
 
     def __init__(self, final: Path) -> None:
         final = Path(final)
+        check_path(final)
         if final.exists():
             raise UserError(f"--out {final} already exists; choose a new folder")
         try:

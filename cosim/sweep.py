@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any, Callable, Iterable
 
 from cosim.errors import UserError
-from cosim.rundir import FAILED, SUMMARY, RunFolder, status, to_json, write_atomic
+from cosim.rundir import FAILED, SUMMARY, RunFolder, check_path, status, to_json, write_atomic
 
 RUNS_DIR = "runs"
 PLAN_FILE = "sweep.json"
@@ -152,7 +152,9 @@ def read_summary(path: Path) -> dict:
 
 
 def read_failure(path: Path) -> str:
-    return (path / FAILED).read_text(errors="replace").strip() if (path / FAILED).exists() else "no summary.json and no FAILED"
+    if not (path / FAILED).exists():
+        return "no summary.json and no FAILED"
+    return (path / FAILED).read_text(errors="replace").strip()
 
 
 def _remove_partials(runs: Path, run_id: str | None = None) -> None:
@@ -360,6 +362,7 @@ def run_sweep(jobs: list[Job], out: Path, *, scheduler: str | None = None, worke
         raise UserError(f"--workers must be a positive integer, at most {most} ({MAX_WORKERS_PER_CORE} per core here; "
                         f"each is a process) (got {workers!r})")
     out = Path(out)
+    check_path(out)
     runs = out / RUNS_DIR
     try:
         runs.mkdir(parents=True, exist_ok=True)

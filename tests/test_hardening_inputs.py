@@ -104,6 +104,15 @@ BAD_COMMANDS = [
     (["world-mjcf", "--out", "{tmp}/fifo"], "out", "fifo"),  # as root, --out /dev/null replaced the device
     (["world-mjcf", "--out", "{tmp}/file/world.xml"], "out", "file"),
     (["world-figures", "--out", "{tmp}/file"], "out", "file"),
+    # a name over 255 bytes (the OS: ENAMETOOLONG), a path that is not UTF-8 (as the OS hands over b"\xff")
+    (RUN + ["--out", "{tmp}/" + "x" * 300], "out", "x" * 300),
+    (RUN + ["--out", "{tmp}/\udcff"], "out", "\\udcff"),  # LCM's log writer: UnicodeEncodeError
+    (["world-mjcf", "--out", "{tmp}/" + "x" * 300], "out", "x" * 300),
+    (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/" + "x" * 300], "out", "x" * 300),
+    (["replay", "{tmp}/" + "x" * 300], "log", "x" * 300),
+    (["log", "{tmp}/" + "x" * 300, "--duration", "0.3"], "log", "x" * 300),
+    (["fmu", "info", "--file", "{tmp}/" + "x" * 300], "file", "x" * 300),
+    (["experiment", "clutter", "--quick", "--analyse-only", "--out", "{tmp}/\udcff"], "out", "\\udcff"),
     (["spy", "--text", "--interval", "0"], "interval", "0"),
     (["spy", "--text", "--duration", "-1"], "duration", "-1"),
     (["spy", "--text", "--interval", "nan", "--duration", "0.5", "--lcm-url", "memq://"], "interval", "nan"),
@@ -187,14 +196,18 @@ def _check_message(message: str, field: str, value: str) -> None:
                      r"does not exist|range|at least|at most|positive", line, re.I), line
 
 
-@pytest.mark.parametrize("argv,field,value", BAD_COMMANDS, ids=[" ".join(a[0:1] + a[4:] if a[0] == "run" else a)
-                                                                  for a, _, _ in BAD_COMMANDS])
+def _id(argv: list[str]) -> str:
+    """The command and its bad options (not RUN's), each cut to 40 characters."""
+    return " ".join(a[:40] for a in (argv[0:1] + argv[4:] if argv[0] == "run" else argv))
+
+
+@pytest.mark.parametrize("argv,field,value", BAD_COMMANDS, ids=[_id(a) for a, _, _ in BAD_COMMANDS])
 def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capfd, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # nothing a missed check starts may write into the repository
     if any("{tmp}" in a for a in argv):
         _input_files(tmp_path)
         argv = [a.format(tmp=tmp_path) for a in argv]
-    if argv[0] == "run":
+    if argv[0] == "run" and "--out" not in argv:
         argv = argv + ["--out", str(tmp_path / "out")]
     try:
         code = cli.main(argv)

@@ -207,7 +207,8 @@ class WorldConfig:
                  "corridor_width_m", "in [0.6, 20]", self.corridor_width_m)
         _choice("box_size", self.box_size, BOX_SIZES)
         if self.start is not None:
-            _require(isinstance(self.start, (tuple, list)) and len(self.start) == 3 and all(_real(v) for v in self.start),
-                     "start", "three finite numbers (x, y, yaw)", self.start)
+            start = self.start
+            _require(isinstance(start, (tuple, list)) and len(start) == 3 and all(_real(v) for v in start),
+                     "start", "three finite numbers (x, y, yaw)", start)
         _require(self.camera.period_us % self.robot.physics_dt_us == 0, "camera.period_us",
                  f"a multiple of robot.physics_dt_us={self.robot.physics_dt_us}", self.camera.period_us)

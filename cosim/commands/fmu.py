@@ -10,6 +10,7 @@ from pathlib import Path
 
 from cosim import fmu_paths, paths
 from cosim.errors import UserError
+from cosim.rundir import check_path
 
 KINDS = tuple(fmu_paths.FMU_FILES)
 
@@ -34,6 +35,7 @@ def _targets(args: argparse.Namespace) -> list[Path]:
     if args.file is not None:
         if args.kind:
             raise UserError("give either kinds or --file, not both")
+        check_path(args.file, "--file")
         if not args.file.is_file():
             raise UserError(f"--file must be an existing .fmu file (got {str(args.file)!r})")
         return [_check_fmu(args.file)]

@@ -21,7 +21,7 @@ import lcm
 from cosim import lcm_bus, paths
 from cosim.config import positive_seconds
 from cosim.errors import UserError
-from cosim.rundir import check_output
+from cosim.rundir import check_output, check_path
 
 LOG_MAGIC = bytes.fromhex("eda1da01")  # every event of an LCM log starts with it (lcm eventlog.c)
 
@@ -109,6 +109,7 @@ def record(path: Path, url: str, channels: str = ".*", duration_s: float | None 
 
 def check_log_file(path: Path) -> None:
     """An existing file that starts as an LCM log (lcm's reader takes any other file for an empty log)."""
+    check_path(path, "log")
     if not path.exists():
         raise UserError(f"log file {path} does not exist")
     if not path.is_file():
