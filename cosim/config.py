@@ -35,8 +35,18 @@ def _fail(name: str, rule: str, value: object) -> None:
     raise UserError(f"{name} must be {rule} (got {value!r})")
 
 
+def finite_number(value: object) -> bool:
+    """A finite int or float; a bool (JSON true) is not a number here, nor an int beyond every float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # JSON's 1 followed by 400 zeros
+        return False
+
+
 def _number(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+    if not finite_number(value):
         _fail(name, "a finite number", value)
     return float(value)
 

@@ -323,10 +323,12 @@ BAD_NESTED_VALUES = [
     ("world.camera.threshold_grey", 2**32 + 10, str(2**32 + 10)),  # a C int would see 10
     ("world.camera.subcolumns", 2**31, str(2**31)),  # terabytes of rays
     ("world.camera.width", 32767, "1073676289"),  # with height 32767: 8 GB per image
+    ("step_ms", 10**400, "1" + "0" * 400),  # JSON's integers have no limit: OverflowError as a float
+    ("world.camera.far_m", 10**400, "1" + "0" * 400),
 ]
 
 
-@pytest.mark.parametrize("path,value,shown", BAD_NESTED_VALUES, ids=[f"{p}={v!r}" for p, v, _ in BAD_NESTED_VALUES])
+@pytest.mark.parametrize("path,value,shown", BAD_NESTED_VALUES, ids=[f"{p}={v!r}"[:60] for p, v, _ in BAD_NESTED_VALUES])
 def test_bad_nested_configuration_value(path, value, shown):
     data = _base()
     *parents, leaf = path.split(".")

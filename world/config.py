@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from cosim.config import finite_number
 from cosim.errors import UserError
 
 ENVIRONMENTS = ("clutter", "gaps", "corridor", "narrowing", "box", "robot_corridor")
@@ -27,13 +28,8 @@ def _require(ok: bool, name: str, rule: str, value: object) -> None:
         raise UserError(f"{name} must be {rule} (got {value!r})")
 
 
-def _real(value: object) -> bool:
-    """A finite int or float; a bool (JSON true) is not a number here."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def _positive(name: str, value: float) -> None:
-    _require(_real(value) and value > 0, name, "a positive number", value)
+    _require(finite_number(value) and value > 0, name, "a positive number", value)
 
 
 def _choice(name: str, value: object, choices: tuple[str, ...]) -> None:
@@ -78,15 +74,15 @@ class CameraConfig:
         _require(self.subcolumns <= MAX_SUBCOLUMNS, "camera.subcolumns", f"at most {MAX_SUBCOLUMNS}", self.subcolumns)
         _require(self.threshold_grey <= 255, "camera.threshold_grey", "at most 255 (8-bit grey levels)",
                  self.threshold_grey)
-        _require(_real(self.hfov_deg) and 0 < self.hfov_deg < 179, "camera.hfov_deg",
+        _require(finite_number(self.hfov_deg) and 0 < self.hfov_deg < 179, "camera.hfov_deg",
                  "in (0, 179)", self.hfov_deg)
         for name in ("far_m", "mount_height_m", "contrast_on", "contrast_off", "log_eps"):
             _positive(f"camera.{name}", getattr(self, name))
-        _require(_real(self.mount_forward_m),
+        _require(finite_number(self.mount_forward_m),
                  "camera.mount_forward_m", "a finite number", self.mount_forward_m)
-        _require(_real(self.threshold_mismatch) and 0 <= self.threshold_mismatch < 0.5,
+        _require(finite_number(self.threshold_mismatch) and 0 <= self.threshold_mismatch < 0.5,
                  "camera.threshold_mismatch", "in [0, 0.5)", self.threshold_mismatch)
-        _require(_real(self.noise_rate_hz) and 0 <= self.noise_rate_hz <= 1e4,
+        _require(finite_number(self.noise_rate_hz) and 0 <= self.noise_rate_hz <= 1e4,
                  "camera.noise_rate_hz", "in [0, 10000]", self.noise_rate_hz)
         _choice("camera.model", self.model, CAMERA_MODELS)
         _require(self.sensor_roll_deg in SENSOR_ROLLS_DEG and not isinstance(self.sensor_roll_deg, bool),
@@ -144,12 +140,12 @@ class ShadingConfig:
     def __post_init__(self) -> None:
         for name in ("stripe_black", "stripe_white", "floor_albedo", "sky", "ambient", "diffuse"):
             value = getattr(self, name)
-            _require(_real(value) and 0 <= value <= 1, f"shading.{name}", "in [0, 1]", value)
-        _require(_real(self.black_fraction) and 0 < self.black_fraction < 1,
+            _require(finite_number(value) and 0 <= value <= 1, f"shading.{name}", "in [0, 1]", value)
+        _require(finite_number(self.black_fraction) and 0 < self.black_fraction < 1,
                  "shading.black_fraction", "in (0, 1)", self.black_fraction)
         light = self.light_direction
         _require(isinstance(light, (tuple, list)) and len(light) == 3
-                 and all(_real(v) for v in light) and light[2] < 0,
+                 and all(finite_number(v) for v in light) and light[2] < 0,
                  "shading.light_direction", "three finite numbers pointing down (z < 0)", light)
 
 
@@ -193,7 +189,7 @@ class WorldConfig:
             _require(self.density is None, "density", "None when obstacle_count is given", self.density)
         if self.density is not None:
             top = 0.45 if self.density_measure == "paper" else 0.60
-            _require(_real(self.density) and 0 <= self.density <= top,
+            _require(finite_number(self.density) and 0 <= self.density <= top,
                      "density", f"a fraction in [0, {top}] ({self.density_measure} measure)", self.density)
         _choice("density_measure", self.density_measure, DENSITY_MEASURES)
         _choice("clear_zone", self.clear_zone, CLEAR_ZONES)
@@ -201,14 +197,14 @@ class WorldConfig:
         _choice("obstacle_texture", self.obstacle_texture, OBSTACLE_TEXTURES)
         _positive("wall_grating_m", self.wall_grating_m)
         _choice("gap_arena", self.gap_arena, GAP_ARENAS)
-        _require(_real(self.gap_width_m) and 0.5 <= self.gap_width_m <= 6.5,
+        _require(finite_number(self.gap_width_m) and 0.5 <= self.gap_width_m <= 6.5,
                  "gap_width_m", "in [0.5, 6.5]", self.gap_width_m)
-        _require(_real(self.corridor_width_m) and 0.6 <= self.corridor_width_m <= 20,
+        _require(finite_number(self.corridor_width_m) and 0.6 <= self.corridor_width_m <= 20,
                  "corridor_width_m", "in [0.6, 20]", self.corridor_width_m)
         _choice("box_size", self.box_size, BOX_SIZES)
         if self.start is not None:
             start = self.start
-            _require(isinstance(start, (tuple, list)) and len(start) == 3 and all(_real(v) for v in start),
+            _require(isinstance(start, (tuple, list)) and len(start) == 3 and all(finite_number(v) for v in start),
                      "start", "three finite numbers (x, y, yaw)", start)
         _require(self.camera.period_us % self.robot.physics_dt_us == 0, "camera.period_us",
                  f"a multiple of robot.physics_dt_us={self.robot.physics_dt_us}", self.camera.period_us)
