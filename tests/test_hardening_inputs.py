@@ -328,7 +328,8 @@ BAD_NESTED_VALUES = [
 ]
 
 
-@pytest.mark.parametrize("path,value,shown", BAD_NESTED_VALUES, ids=[f"{p}={v!r}"[:60] for p, v, _ in BAD_NESTED_VALUES])
+@pytest.mark.parametrize("path,value,shown", BAD_NESTED_VALUES,
+                         ids=[f"{p}={v!r}"[:60] for p, v, _ in BAD_NESTED_VALUES])
 def test_bad_nested_configuration_value(path, value, shown):
     data = _base()
     *parents, leaf = path.split(".")
