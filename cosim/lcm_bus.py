@@ -100,6 +100,14 @@ def resolve_url(url: str | None = None) -> str:
     return DEFAULT_URL
 
 
+def check_shared(url: str, option: str = "--lcm-url") -> str:
+    """A URL on which this process meets others (memq:// is a queue inside one process: nothing would arrive)."""
+    if url.startswith("memq://"):
+        raise UserError(f"{option} must reach other processes, as udpm:// does; memq:// is a queue inside this one "
+                        f"(got {url!r})")
+    return url
+
+
 def check_channels(pattern: str, option: str = "--channels") -> str:
     """A channel pattern LCM can subscribe with: a non-empty regular expression (LCM's are PCRE, as Python's)."""
     try:

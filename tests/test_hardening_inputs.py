@@ -124,6 +124,9 @@ BAD_COMMANDS = [
     (["log", "{tmp}/fifo", "--force", "--duration", "0.3"], "log", "fifo"),
     (["spy", "--text", "--duration", "0.3", "--lcm-url", "udpm://239.255.76.67:7667?ttl=abc"], "ttl", "abc"),
     (["log", "{tmp}/new.lcmlog", "--lcm-url", "garbage"], "lcm-url", "garbage"),
+    (["log", "{tmp}/new.lcmlog", "--lcm-url", "memq://", "--duration", "0.3"], "lcm-url", "memq://"),  # logs nothing
+    (["spy", "--text", "--lcm-url", "memq://", "--duration", "0.3"], "lcm-url", "memq://"),  # sees nothing
+    (["replay", "{tmp}/run.lcmlog", "--to-lcm", "--lcm-url", "memq://"], "lcm-url", "memq://"),
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:7667?bogus=1"], "option", "bogus"),
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://10.0.0.1:7667"], "address", "10.0.0.1"),
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:99999"], "port", "99999"),

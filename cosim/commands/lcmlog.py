@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None:
         positive_seconds("--duration", args.duration)
     lcm_bus.check_channels(args.channels)
-    path = record(args.file, lcm_bus.resolve_url(args.lcm_url), args.channels, args.duration, args.force)
+    path = record(args.file, lcm_bus.check_shared(lcm_bus.resolve_url(args.lcm_url)), args.channels, args.duration,
+                  args.force)
     events, size = summarize(path)
     print(f"log: {path} ({events} messages, {size} bytes)")
     return 0
@@ -140,7 +141,7 @@ def play_log(path: Path, url: str | None = None, speed: float = 1.0, channels: s
     if not speed > 0:
         raise UserError(f"replay speed must be > 0 (got {speed})")
     check_log_file(path)
-    url = lcm_bus.resolve_url(url)
+    url = lcm_bus.check_shared(lcm_bus.resolve_url(url))
     status = run_child(player_command(path, url, speed, channels))
     if status > 0:  # it says why on stderr; a signal (negative status) is the user's stop
         raise UserError(f"lcm-logplayer exited with status {status} playing {path} (LCM URL {url!r})")

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None:
         positive_seconds("--duration", args.duration)
     lcm_bus.check_channels(args.channels)
-    url = lcm_bus.resolve_url(args.lcm_url)
+    url = lcm_bus.check_shared(lcm_bus.resolve_url(args.lcm_url))
     if args.text:
         return text_view(url, args.channels, args.interval, args.duration)
     if args.screenshot:
