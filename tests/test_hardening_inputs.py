@@ -135,6 +135,8 @@ BAD_COMMANDS = [
     (["world-mjcf", "--environment", "clutter", "--density", "5", "--out", "/tmp/x.xml"], "density", "5"),
     (["world-mjcf", "--seed", "x", "--out", "/tmp/x.xml"], "seed", "x"),
     (["world-mjcf", "--robot", "tank", "--out", "/tmp/x.xml"], "robot", "tank"),
+    (["world-mjcf", "--environment", "box", "--gap-width", "3", "--out", "{tmp}/w.xml"], "gap-width", "box"),  # ignored
+    (["world-mjcf", "--environment", "gaps", "--density", "0.2", "--out", "{tmp}/w.xml"], "density", "gaps"),
     (["nodes", "--for", "-1"], "for", "-1"),
     (["fmu", "info", "/nonexistent.fmu"], "fmu", "/nonexistent.fmu"),
     (["fmu", "info", "--file", "{tmp}/random.lcmlog"], "file", "random.lcmlog"),  # BadZipFile

@@ -11,16 +11,22 @@ from cosim.rundir import write_output
 from world.config import ENVIRONMENTS, ROBOT_MODELS, RobotConfig, WorldConfig
 
 
+# option: (WorldConfig field, the one environment that uses it)
+ENVIRONMENT_OPTIONS = {"density": ("density", "clutter"), "obstacle-count": ("obstacle_count", "clutter"),
+                       "gap-arena": ("gap_arena", "gaps"), "gap-width": ("gap_width_m", "gaps"),
+                       "corridor-width": ("corridor_width_m", "corridor"), "box-size": ("box_size", "box")}
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("world-mjcf", help="write the MJCF of a world", description=__doc__)
     p.add_argument("--environment", default="clutter", help=f"one of: {', '.join(ENVIRONMENTS)}")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--density", type=float, default=None, help="clutter density, paper measure, fraction")
-    p.add_argument("--obstacle-count", type=int, default=None)
-    p.add_argument("--gap-arena", default="large")
-    p.add_argument("--gap-width", type=float, default=4.0, help="variable gap [m]")
-    p.add_argument("--corridor-width", type=float, default=6.0, help="centre-line width [m]")
-    p.add_argument("--box-size", default="small")
+    p.add_argument("--obstacle-count", type=int, default=None, help="clutter: number of obstacles")
+    p.add_argument("--gap-arena", default=None, help="gaps: large or small (default: large)")
+    p.add_argument("--gap-width", type=float, default=None, help="gaps: variable gap [m] (default: 4)")
+    p.add_argument("--corridor-width", type=float, default=None, help="corridor: centre-line width [m] (default: 6)")
+    p.add_argument("--box-size", default=None, help="box: small or big (default: small)")
     p.add_argument("--robot", default="kinematic", help=f"one of: {', '.join(ROBOT_MODELS)}")
     p.add_argument("--out", type=Path, required=True, help="MJCF file to write")
     p.set_defaults(func=write_mjcf)
@@ -32,10 +38,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 def write_mjcf(args: argparse.Namespace) -> int:
     from world.world import World
 
-    cfg = WorldConfig(environment=args.environment, seed=args.seed, density=args.density,
-                      obstacle_count=args.obstacle_count, gap_arena=args.gap_arena, gap_width_m=args.gap_width,
-                      corridor_width_m=args.corridor_width, box_size=args.box_size,
-                      robot=RobotConfig(model=args.robot))
+    given = {}
+    for option, (field_name, environment) in ENVIRONMENT_OPTIONS.items():
+        value = getattr(args, option.replace("-", "_"))
+        if value is None:
+            continue
+        if args.environment in ENVIRONMENTS and args.environment != environment:  # the world would ignore it
+            raise UserError(f"--{option} must go with --environment {environment} (got --{option} {value} with "
+                            f"--environment {args.environment})")
+        given[field_name] = value
+    cfg = WorldConfig(environment=args.environment, seed=args.seed, robot=RobotConfig(model=args.robot), **given)
     text = World(cfg).mjcf
     out = args.out.resolve()
     _make_folder(out.parent, args.out)
