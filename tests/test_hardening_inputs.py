@@ -119,6 +119,8 @@ BAD_COMMANDS = [
     (["spy", "--text", "--channels", "[", "--lcm-url", "memq://"], "channels", "["),  # lcm's subscribe: None
     (["spy", "--text", "--channels", "", "--lcm-url", "memq://"], "channels", "''"),
     (["spy", "--screenshot", "{tmp}/folder"], "screenshot", "folder"),
+    (["spy", "--channels", "EVENTS"], "channels", "EVENTS"),  # the lcm-spy window ignored it
+    (["spy", "--screenshot", "{tmp}/x.png", "--interval", "2"], "interval", "2"),
     (["log", "{tmp}/new.lcmlog", "--channels", "[", "--duration", "0.3"], "channels", "["),  # logged nothing
     (["log", "{tmp}/folder", "--force", "--duration", "0.3"], "log", "folder"),
     (["log", "{tmp}/fifo", "--force", "--duration", "0.3"], "log", "fifo"),

@@ -39,21 +39,27 @@ def register(sub: argparse._SubParsersAction) -> None:
     mode.add_argument("--text", action="store_true", help="terminal view instead of the lcm-spy window")
     mode.add_argument("--screenshot", metavar="PNG", type=Path,
                       help="run lcm-spy on a private Xvfb display and save a screenshot of its window")
-    p.add_argument("--interval", type=float, default=1.0, help="--text: seconds between refreshes (default 1)")
+    p.add_argument("--interval", type=float, default=None, help="--text: seconds between refreshes (default 1)")
     p.add_argument("--duration", type=float, default=None,
                    help="seconds to run (--text: default until Ctrl-C; --screenshot: default 5)")
-    p.add_argument("--channels", default=".*", help="--text: channel regular expression (default .*)")
+    p.add_argument("--channels", default=None, help="--text: channel regular expression (default .*)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    positive_seconds("--interval", args.interval)
+    # options of the terminal view (and --duration of a window that runs until closed) would be ignored
+    for option, value, goes_with in (("--interval", args.interval, args.text), ("--channels", args.channels, args.text),
+                                     ("--duration", args.duration, args.text or args.screenshot)):
+        if value is not None and not goes_with:
+            raise UserError(f"{option} must go with --text{'' if option != '--duration' else ' or --screenshot'} "
+                            f"(got {option} {value} for the lcm-spy window)")
+    interval = positive_seconds("--interval", 1.0 if args.interval is None else args.interval)
     if args.duration is not None:
         positive_seconds("--duration", args.duration)
-    lcm_bus.check_channels(args.channels)
+    channels = lcm_bus.check_channels(".*" if args.channels is None else args.channels)
     url = lcm_bus.check_shared(lcm_bus.resolve_url(args.lcm_url))
     if args.text:
-        return text_view(url, args.channels, args.interval, args.duration)
+        return text_view(url, channels, interval, args.duration)
     if args.screenshot:
         screenshot(url, args.screenshot, args.duration or 5.0)
         return 0
