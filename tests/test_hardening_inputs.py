@@ -359,6 +359,20 @@ def test_configuration_file_of_bytes_that_are_not_text(tmp_path):
     _check_message(str(err.value), "config", str(path))
 
 
+@pytest.mark.parametrize("options,field,value", [
+    (["--idle-timeout", "nan"], "idle-timeout", "nan"),  # waited for ever
+    (["--idle-timeout", "-1"], "idle-timeout", "-1"),  # left every run at once
+    (["--lcm-url", "memq://"], "lcm-url", "memq://"),  # met no master
+])
+def test_node_program_with_a_bad_option_exits_with_one_line(options, field, value, tmp_path):
+    path = tmp_path / "config.json"
+    path.write_text(runconfig.to_json(config.RunConfig(transport="udpm")))
+    proc = subprocess.run([sys.executable, "-m", "cosim.nodes.world", "--config", str(path), "--run-id", "r",
+                           *options], capture_output=True, text=True, timeout=30, cwd=paths.REPO)
+    assert proc.returncode == 2
+    _check_message(proc.stderr, field, value)
+
+
 def test_node_with_a_bad_configuration_file_exits_with_one_line(tmp_path):
     path = tmp_path / "config.json"
     base = _base()

@@ -16,7 +16,7 @@ from typing import Callable
 
 import gapfinder
 from cosim import channels, lcm_bus
-from cosim.config import RunConfig
+from cosim.config import RunConfig, positive_seconds
 from cosim.errors import UserError
 from cosim.lcm_bus import Bus
 from cosim.lockstep import JOIN, Part, Participant, Tick
@@ -92,6 +92,8 @@ def main(node: str, description: str, build: Build, argv: list[str] | None = Non
     logging.basicConfig(level=logging.WARNING, format=f"{node} node: %(message)s")
     args = parser(node, description).parse_args(argv)
     try:
+        positive_seconds("--idle-timeout", args.idle_timeout)  # nan waited for ever, -1 left at once
+        lcm_bus.check_shared(lcm_bus.resolve_url(args.lcm_url))
         config = runconfig.load(args.config)
         if args.run_id is not None:
             serve_run(node, build, config, args.lcm_url, args.run_id, args.idle_timeout)
