@@ -222,6 +222,8 @@ class RunConfig:
             from cosim.lcm_bus import check_url
 
             check_url(self.lcm_url, "lcm_url")
+            if not self.lcm_url.startswith("udpm://"):  # another provider is another transport (file: no replies)
+                _fail("lcm_url", "a udpm:// URL for transport udpm", self.lcm_url)
         _choice("mode", self.mode, MODES)
 
     @property

@@ -132,6 +132,7 @@ BAD_COMMANDS = [
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:7667?bogus=1"], "option", "bogus"),
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://10.0.0.1:7667"], "address", "10.0.0.1"),
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:99999"], "port", "99999"),
+    (RUN + ["--transport", "udpm", "--lcm-url", "file://{tmp}/bus.log?mode=w"], "lcm_url", "file://"),  # no replies
     (["log", "/tmp/x.lcmlog", "--duration", "-1"], "duration", "-1"),
     (["world-mjcf", "--environment", "moon", "--out", "/tmp/x.xml"], "environment", "moon"),
     (["world-mjcf", "--environment", "clutter", "--density", "5", "--out", "/tmp/x.xml"], "density", "5"),
