@@ -364,6 +364,9 @@ def run_sweep(jobs: list[Job], out: Path, *, scheduler: str | None = None, worke
     out = Path(out)
     check_path(out)
     runs = out / RUNS_DIR
+    if out.is_dir() and not runs.is_dir() and not (out / PLAN_FILE).exists() and any(out.iterdir()):
+        raise UserError(f"--out {out} holds files but no {RUNS_DIR}/ and no {PLAN_FILE}: not a sweep folder; choose "
+                        f"a new one")
     try:
         runs.mkdir(parents=True, exist_ok=True)
     except OSError as err:

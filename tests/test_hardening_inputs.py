@@ -100,6 +100,9 @@ BAD_COMMANDS = [
     (["replay", "{tmp}/run.lcmlog", "--duration", "1e308"], "duration", "1e+308"),
     (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/folder"], "out", "folder"),
     (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/fifo"], "out", "fifo"),  # the rename would replace it
+    (["replay", "{tmp}/run.lcmlog", "--out", "{tmp}/../{name}/run.lcmlog"], "out", "run.lcmlog"),  # the log lost
+    (["experiment", "clutter", "--quick", "--analyse-only", "--out", "{tmp}/folder_with_a_file"], "out",
+     "folder_with_a_file"),  # runs/, tables and results.json were added to it
     (["world-mjcf", "--out", "{tmp}/folder"], "out", "folder"),
     (["world-mjcf", "--out", "{tmp}/fifo"], "out", "fifo"),  # as root, --out /dev/null replaced the device
     (["world-mjcf", "--out", "{tmp}/file/world.xml"], "out", "file"),
@@ -172,6 +175,8 @@ def _log(path, config_json: str | None) -> None:
 def _input_files(tmp) -> None:
     (tmp / "random.lcmlog").write_bytes(bytes(range(7, 256, 3)))
     (tmp / "folder").mkdir()
+    (tmp / "folder_with_a_file").mkdir()
+    (tmp / "folder_with_a_file" / "notes.txt").write_text("not a sweep")
     (tmp / "file").write_text("a file, not a folder")
     os.mkfifo(tmp / "fifo")
     config = {"config": {"world": {"camera": {"period_us": 5000}}, "step_ms": 5.0}}
@@ -183,7 +188,7 @@ def _input_files(tmp) -> None:
         pass
     with zipfile.ZipFile(tmp / "not_xml.fmu", "w") as archive:
         archive.writestr("modelDescription.xml", "<fmiModelDescription")
-    (tmp / "damaged").mkdir()
+    (tmp / "damaged" / "runs").mkdir(parents=True)
     (tmp / "damaged" / "sweep.json").write_text('{"runs": {"clutter-0')  # cut off mid-write
 
 
@@ -214,7 +219,7 @@ def test_bad_command_line_gives_one_line_and_exit_2(argv, field, value, capfd, t
     monkeypatch.chdir(tmp_path)  # nothing a missed check starts may write into the repository
     if any("{tmp}" in a for a in argv):
         _input_files(tmp_path)
-        argv = [a.format(tmp=tmp_path) for a in argv]
+        argv = [a.format(tmp=tmp_path, name=tmp_path.name) for a in argv]
     if argv[0] == "run" and "--out" not in argv:
         argv = argv + ["--out", str(tmp_path / "out")]
     try:

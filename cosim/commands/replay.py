@@ -192,6 +192,8 @@ def run(args: argparse.Namespace) -> int:
     check_log_file(args.log)
     out = args.out or args.log.with_name(args.log.name + ".replay_motor.csv")
     check_output(out)  # before the replay, which can take long
+    if out.exists() and out.samefile(args.log):
+        raise UserError(f"--out must not be the log itself (got {str(out)!r}, which the replay reads)")
     recording = read_log(args.log, args.channel)
     if recording.unread_bytes:
         print(f"cosim replay: warning: {args.log} is damaged: LCM's reader stops {recording.unread_bytes} bytes "
