@@ -361,6 +361,8 @@ def run_sweep(jobs: list[Job], out: Path, *, scheduler: str | None = None, worke
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= most):
         raise UserError(f"--workers must be a positive integer, at most {most} ({MAX_WORKERS_PER_CORE} per core here; "
                         f"each is a process) (got {workers!r})")
+    if retry_failed and not execute:  # it would remove the failed runs' folders and run nothing
+        raise UserError("--retry-failed must go without --analyse-only (it runs the failed runs again)")
     out = Path(out)
     check_path(out)
     runs = out / RUNS_DIR

@@ -257,6 +257,19 @@ def test_replay_of_a_log_damaged_after_some_events_says_so(capfd, tmp_path):
                      r"the 2 packets before that", err), err
 
 
+def test_analyse_only_with_retry_failed_keeps_the_failed_runs(capfd, tmp_path, monkeypatch):
+    from cosim.experiments import module
+
+    monkeypatch.chdir(tmp_path)
+    run = tmp_path / "runs" / module("clutter").plan("quick", None)[0].run_id
+    run.mkdir(parents=True)
+    (run / "FAILED").write_text("RuntimeError: a failure worth keeping\n")
+    code = cli.main(["experiment", "clutter", "--quick", "--quiet", "--analyse-only", "--retry-failed", "--out",
+                     str(tmp_path)])
+    assert code == 2 and (run / "FAILED").exists()  # scan removed it, and nothing ran it again
+    _check_message(capfd.readouterr().err, "retry-failed", "analyse-only")
+
+
 def test_a_reader_that_goes_away_ends_the_command_quietly():
     proc = subprocess.Popen([sys.executable, "-m", "cosim.cli", "fmu", "info", "fmi3"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, cwd=paths.REPO)
