@@ -250,7 +250,8 @@ class FmuBrain:
         lo, hi = (float(b) if b is not None else None for b in (variable.min, variable.max))
         if (lo is not None and not float(value) >= lo) or (hi is not None and not float(value) <= hi):
             raise UserError(f"brain parameter {name} must be within {variable.min}..{variable.max} (got {value!r})")
-        if variable.type not in ("Real", "Float64") and float(value) != int(value):
+        # an int is whole as it is (2^63 - 1 is not a float: comparing through one said it was not an integer)
+        if variable.type not in ("Real", "Float64") and not (isinstance(value, int) or float(value).is_integer()):
             raise UserError(f"brain parameter {name} must be an integer (got {value!r})")
         return variable
 

@@ -278,6 +278,13 @@ def test_a_reader_that_goes_away_ends_the_command_quietly():
     assert proc.wait(timeout=60) == 141 and stderr == "", stderr  # 128 + SIGPIPE, as a command the pipe killed
 
 
+def test_the_largest_seed_the_configuration_allows_runs(capfd, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = cli.main(RUN + ["--seed", str(2**63 - 1), "--out", str(tmp_path / "run")])  # was: "must be an integer"
+    assert code == 0, capfd.readouterr().err
+    assert json.loads((tmp_path / "run" / "config.json").read_text())["config"]["brain"]["seed"] == 2**63 - 1
+
+
 def _base() -> dict:
     return json.loads(runconfig.to_json(config.RunConfig()))
 
