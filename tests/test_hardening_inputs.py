@@ -144,6 +144,8 @@ BAD_COMMANDS = [
     (["world-mjcf", "--environment", "box", "--gap-width", "3", "--out", "{tmp}/w.xml"], "gap-width", "box"),  # ignored
     (["world-mjcf", "--environment", "gaps", "--density", "0.2", "--out", "{tmp}/w.xml"], "density", "gaps"),
     (["nodes", "--for", "-1"], "for", "-1"),
+    (["nodes", "--for", "1", "--attach"], "attach", "nodes"),  # ignored by the node set
+    (["nodes", "--for", "1", "--realtime-factor", "2"], "realtime-factor", "nodes"),
     (["fmu", "info", "/nonexistent.fmu"], "fmu", "/nonexistent.fmu"),
     (["fmu", "info", "--file", "{tmp}/random.lcmlog"], "file", "random.lcmlog"),  # BadZipFile
     (["fmu", "validate", "--file", "{tmp}/empty.zip"], "modelDescription.xml", "empty.zip"),  # KeyError

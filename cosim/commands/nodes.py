@@ -111,6 +111,9 @@ def nodes(args: argparse.Namespace) -> int:
 
     if args.for_s is not None:
         positive_seconds("--for", args.for_s)
+    for option, given in (("--attach", args.attach), ("--realtime-factor", args.realtime_factor is not None)):
+        if given:  # options of the master: the node set would ignore them
+            raise UserError(f"{option} must go with cosim run, not cosim nodes (got {option} for the node set)")
     config = _config(args)
     options = _options(args, config, realtime=False)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # leave through the finally below: the nodes stop too
