@@ -141,6 +141,10 @@ def _check(status: int, msg: C.Array | None = None) -> None:
 class Snn:
     """One SNN instance: network 'nest' | 'spinnaker', profile 'P' | 'A', input mode 'E' | 'N'."""
 
+    # what close() frees; unset until __init__ gets that far (a refused configuration leaves nothing to free)
+    _model: C.c_void_p | None = None
+    _data: C.c_void_p | None = None
+
     def __init__(self, network: str = "nest", profile: str = "P", input_mode: str = "E", seed: int = 1,
                  **params: float):
         if network not in NETWORKS:

@@ -3,12 +3,15 @@ program (which also runs under the sanitizers)."""
 
 from __future__ import annotations
 
+import gc
 import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from cosim import paths
+from cosim.errors import UserError
 from cosim.snn import Snn, SnnError, events, parameters
 
 from test_snn_network import feed, grating_events
@@ -92,7 +95,8 @@ def test_parameter_table():
 @pytest.mark.parametrize("name, value, words", [
     ("n_connect", 7, ["n_connect", "7"]),
     ("n_connect", 2.5, ["n_connect", "integer", "2.5"]),
-    ("tau_fac", -1, ["tau_fac", "-1"]),
+    ("tau_fac", -1, ["tau_fac must be in [0.001, 1000000] ms (got -1)"]),
+    ("event_capacity", 1e7, ["event_capacity must be in [16, 1048576] (got 10000000)"]),  # limits in full, no unit "1"
     ("poisson_rate", float("nan"), ["poisson_rate", "nan"]),
     ("no_such_parameter", 1, ["no_such_parameter"]),
     ("wta_t_ref", 0.25, ["wta_t_ref", "0.1 ms", "0.25"]),
@@ -103,6 +107,20 @@ def test_bad_configuration_values_are_rejected(name, value, words):
     with pytest.raises(SnnError) as err:
         Snn(**{name: value})
     assert all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_a_refused_configuration_leaves_nothing_to_clean_up():
+    """The instance that __init__ refused is collected without an error of its own (it printed a traceback)."""
+    unraisable = []
+    hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
+    try:
+        for bad in ({"profile": "X"}, {"event_capacity": -1}):
+            with pytest.raises((UserError, SnnError)):
+                Snn(**bad)
+            gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    assert unraisable == []
 
 
 @pytest.mark.parametrize("field, value, words", [

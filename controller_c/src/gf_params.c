@@ -78,11 +78,12 @@ static gf_status check_value(int i, double value, char *msg, size_t msg_len) {
   const gf_param_info *p = &table[i].info;
   if (!isfinite(value) || value < p->min || value > p->max) {
     if (msg && msg_len > 0)
-      snprintf(msg, msg_len, "%s must be in [%g, %g] %s (got %g)", p->name, p->min, p->max, p->unit, value);
+      snprintf(msg, msg_len, "%s must be in [%.15g, %.15g]%s%s (got %.15g)", p->name, p->min, p->max,
+               strcmp(p->unit, "1") ? " " : "", strcmp(p->unit, "1") ? p->unit : "", value); /* "1": no unit */
     return GF_ERR_PARAM;
   }
   if (p->is_integer && value != floor(value)) {
-    message(msg, msg_len, "%s must be an integer (got %g)", p->name, value);
+    message(msg, msg_len, "%s must be an integer (got %.15g)", p->name, value);
     return GF_ERR_PARAM;
   }
   return GF_OK;
