@@ -29,7 +29,7 @@ def test_two_minute_realtime_soak_keeps_memory_flat_and_loses_nothing(tmp_path):
     assert int(figures["memory_samples"]) >= 15
     for node in ("relay", "gf_brain_node", "world", "master"):  # the master streams its record to files: flat too
         start, end = (float(kb) for kb in figures[f"rss_{node}_kb"].split(" (")[0].split(" -> "))
-        assert end - start <= max(0.05 * start, 1024), figures[f"rss_{node}_kb"]  # 1 MiB: LCM's ring buffer
+        assert end - start <= max(0.05 * start, 1600), figures[f"rss_{node}_kb"]  # one resize of LCM's ring buffer
     assert figures["packets_lost"] == "0" and figures["lcm_seq_gaps"] == "0" and figures["lcm_faults"] == "0"
     for channel in ("EVENTS", "EVENTS_DELAYED", "MOTOR", "MOTOR_DELAYED"):
         p99 = float(figures[f"latency_{channel}_ms"].split()[3])

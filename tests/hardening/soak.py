@@ -27,8 +27,9 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 GROWTH_LIMIT_PCT = 5.0
 # a process that lags behind the bus keeps a larger LCM receive ring buffer afterwards (LCM replaces a full one by
-# one 1.5 times as large, starting at 1000 KiB): a step of a few hundred kB once, not growth
-GROWTH_LIMIT_KB = 1024
+# one 1.5 times as large, starting at 1000 KiB): one step of up to 1500 KiB once the new buffer is touched, not
+# growth (a stall of 250 ms on a loaded machine: the C brain node 5496 -> 6952 kB in one 5 s sample, flat after)
+GROWTH_LIMIT_KB = 1600
 
 
 def _descendants(pid: int) -> list[int]:
