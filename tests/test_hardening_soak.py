@@ -8,6 +8,7 @@ real-time run, done on purpose (SIGSTOP for 0.6 s, three times): nothing may be 
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import signal
 import subprocess
@@ -18,6 +19,9 @@ from cosim import channels, paths
 from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
 
 SOAK = paths.REPO / "tests" / "hardening" / "soak.py"
+_spec = importlib.util.spec_from_file_location("soak", SOAK)
+soak = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(soak)  # its memory rule: one resize of LCM's ring buffer is not growth
 
 
 def test_two_minute_realtime_soak_keeps_memory_flat_and_loses_nothing(tmp_path):
@@ -29,7 +33,7 @@ def test_two_minute_realtime_soak_keeps_memory_flat_and_loses_nothing(tmp_path):
     assert int(figures["memory_samples"]) >= 15
     for node in ("relay", "gf_brain_node", "world", "master"):  # the master streams its record to files: flat too
         start, end = (float(kb) for kb in figures[f"rss_{node}_kb"].split(" (")[0].split(" -> "))
-        assert end - start <= max(0.05 * start, 1600), figures[f"rss_{node}_kb"]  # one resize of LCM's ring buffer
+        assert end - start <= max(soak.GROWTH_LIMIT_PCT / 100 * start, soak.GROWTH_LIMIT_KB), figures[f"rss_{node}_kb"]
     assert figures["packets_lost"] == "0" and figures["lcm_seq_gaps"] == "0" and figures["lcm_faults"] == "0"
     for channel in ("EVENTS", "EVENTS_DELAYED", "MOTOR", "MOTOR_DELAYED"):
         p99 = float(figures[f"latency_{channel}_ms"].split()[3])
