@@ -63,7 +63,8 @@ def _choice(name: str, value: object, choices: tuple[str, ...]) -> None:
         _fail(name, f"one of {', '.join(choices)}", value)
 
 
-def _seed(name: str, value: object) -> None:
+def check_seed(name: str, value: object) -> None:
+    """A seed of the world, the relay or the network: what an LCM int64 field and the C core's uint64 both hold."""
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value < 2**63:
         _fail(name, "an integer in 0..2^63-1", value)
 
@@ -154,7 +155,7 @@ class RelayConfig:
         self.motor.check("relay.motor")
         if self.motor.bandwidth_eps is not None:
             _fail("relay.motor.bandwidth_eps", "None (motor commands carry no events)", self.motor.bandwidth_eps)
-        _seed("relay.seed", self.seed)
+        check_seed("relay.seed", self.seed)
 
 
 @dataclass(frozen=True)
@@ -177,7 +178,7 @@ class BrainConfig:
         _choice("brain.network", self.network, NETWORKS)
         _choice("brain.profile", self.profile, PROFILES)
         _choice("brain.input_mode", self.input_mode, INPUT_MODES)
-        _seed("brain.seed", self.seed)
+        check_seed("brain.seed", self.seed)
         if not isinstance(self.parameters, dict):
             _fail("brain.parameters", "an object of parameter names and numbers", self.parameters)
         for name, value in self.parameters.items():

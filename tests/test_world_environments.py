@@ -132,7 +132,7 @@ def test_same_seed_same_arena():
 
 @pytest.mark.parametrize("kwargs,message", [
     ({"environment": "forest"}, "environment must be one of"),
-    ({"seed": -1}, "seed must be a non-negative integer (got -1)"),
+    ({"seed": -1}, "seed must be an integer in 0..2^63-1 (got -1)"),
     ({"obstacle_count": 10, "density": 0.1}, "density must be None when obstacle_count is given"),
     ({"density": 0.6}, "density must be a fraction in [0, 0.45] (paper measure) (got 0.6)"),
     ({"corridor_width_m": float("nan")}, "corridor_width_m must be in [0.6, 20]"),

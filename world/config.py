@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from cosim.config import finite_number
+from cosim.config import check_seed, finite_number
 from cosim.errors import UserError
 
 ENVIRONMENTS = ("clutter", "gaps", "corridor", "narrowing", "box", "robot_corridor")
@@ -180,8 +180,7 @@ class WorldConfig:
         for name, kind in (("camera", CameraConfig), ("robot", RobotConfig), ("shading", ShadingConfig)):
             _require(isinstance(getattr(self, name), kind), name, f"a {kind.__name__}", getattr(self, name))
         _choice("environment", self.environment, ENVIRONMENTS)
-        _require(isinstance(self.seed, int) and not isinstance(self.seed, bool) and self.seed >= 0,
-                 "seed", "a non-negative integer", self.seed)
+        check_seed("seed", self.seed)
         if self.obstacle_count is not None:
             _require(isinstance(self.obstacle_count, int) and not isinstance(self.obstacle_count, bool)
                      and 0 <= self.obstacle_count <= 20000,
