@@ -137,12 +137,12 @@ BAD_COMMANDS = [
     (RUN + ["--transport", "udpm", "--lcm-url", "udpm://239.255.76.67:99999"], "port", "99999"),
     (RUN + ["--transport", "udpm", "--lcm-url", "file://{tmp}/bus.log?mode=w"], "lcm_url", "file://"),  # no replies
     (["log", "/tmp/x.lcmlog", "--duration", "-1"], "duration", "-1"),
-    (["world-mjcf", "--environment", "moon", "--out", "/tmp/x.xml"], "environment", "moon"),
-    (["world-mjcf", "--environment", "clutter", "--density", "5", "--out", "/tmp/x.xml"], "density", "5"),
+    (["world-mjcf", "--world", "moon", "--out", "/tmp/x.xml"], "world", "moon"),
+    (["world-mjcf", "--world", "clutter", "--density", "5", "--out", "/tmp/x.xml"], "density", "5"),
     (["world-mjcf", "--seed", "x", "--out", "/tmp/x.xml"], "seed", "x"),
     (["world-mjcf", "--robot", "tank", "--out", "/tmp/x.xml"], "robot", "tank"),
-    (["world-mjcf", "--environment", "box", "--gap-width", "3", "--out", "{tmp}/w.xml"], "gap-width", "box"),  # ignored
-    (["world-mjcf", "--environment", "gaps", "--density", "0.2", "--out", "{tmp}/w.xml"], "density", "gaps"),
+    (["world-mjcf", "--world", "box", "--gap-width", "3", "--out", "{tmp}/w.xml"], "gap-width", "box"),  # ignored
+    (["world-mjcf", "--world", "gaps", "--density", "0.2", "--out", "{tmp}/w.xml"], "density", "gaps"),
     (["nodes", "--for", "-1"], "for", "-1"),
     (["nodes", "--for", "1", "--attach"], "attach", "nodes"),  # ignored by the node set
     (["nodes", "--for", "1", "--realtime-factor", "2"], "realtime-factor", "nodes"),

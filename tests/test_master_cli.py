@@ -39,6 +39,9 @@ def _cosim(*argv: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     (["--param", "tau_fac"], "invalid --param 'tau_fac': expected NAME=NUMBER"),
     (["--fmi", "c", "--param", "no_such_knob=1"], "no_such_knob"),
     (["--obstacles", "10", "--density", "0.1"], "give --density or --obstacles, not both"),
+    (["--gap-width", "3"], "--gap-width must go with --world gaps (got --gap-width 3.0 with --world clutter)"),
+    (["--world", "gaps", "--gap-width", "0.2"], "gap_width_m must be in [0.5, 6.5] (got 0.2)"),
+    (["--robot", "tank"], "invalid choice: 'tank'"),
     (["--transport", "memq", "--lcm-url", "udpm://239.255.76.67:7667"], "lcm_url must be unset unless transport"),
 ])
 def test_bad_run_options_get_one_line_and_exit_2(tmp_path, capsys, argv, needle):

@@ -8,14 +8,16 @@ import sys
 import mujoco
 import pytest
 
-from cosim.cli import main
+from cosim.cli import build_parser, main
+from cosim.commands.run import config_from_args
+from world.world import World
 
 COSIM = [sys.executable, "-m", "cosim.cli"]
 
 
 def test_world_mjcf_writes_a_document_mujoco_loads(tmp_path):
     out = tmp_path / "gaps.xml"
-    assert main(["world-mjcf", "--environment", "gaps", "--gap-width", "2.5", "--robot", "physical",
+    assert main(["world-mjcf", "--world", "gaps", "--gap-width", "2.5", "--robot", "physical",
                  "--out", str(out)]) == 0
     model = mujoco.MjModel.from_xml_path(str(out))
     names = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, i) for i in range(model.ngeom)}
@@ -23,11 +25,27 @@ def test_world_mjcf_writes_a_document_mujoco_loads(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["gaps.xml"]    # no temporary file left behind
 
 
+@pytest.mark.parametrize("options", [
+    [],  # the default: clutter at 10 % density
+    ["--obstacles", "40", "--seed", "3"],
+    ["--world", "gaps", "--gap-arena", "small", "--gap-width", "2.5"],
+    ["--world", "corridor", "--corridor-width", "4.5", "--robot", "physical"],
+    ["--world", "box", "--box-size", "big", "--plant", "nrp"],
+])
+def test_world_mjcf_writes_the_world_a_run_with_the_same_options_drives_in(tmp_path, options):
+    out = tmp_path / "w.xml"
+    assert main(["world-mjcf", *options, "--out", str(out)]) == 0
+    run = config_from_args(build_parser().parse_args(["run", *options]))
+    assert out.read_text() == World(run.world).mjcf
+    reseeded = World(config_from_args(build_parser().parse_args(["run", *options, "--seed", "11"])).world).mjcf
+    assert (reseeded != out.read_text()) == ("--world" not in options)  # only the clutter layout is drawn
+
+
 @pytest.mark.parametrize("args,message", [
-    (["--environment", "forest"], "environment must be one of"),
-    (["--gap-width", "9", "--environment", "gaps"], "gap_width_m must be in [0.5, 6.5] (got 9.0)"),
+    (["--world", "forest"], "invalid choice: 'forest'"),
+    (["--gap-width", "9", "--world", "gaps"], "gap_width_m must be in [0.5, 6.5] (got 9.0)"),
     (["--density", "0.9"], "density must be a fraction"),
-    (["--robot", "tank"], "robot.model must be one of"),
+    (["--robot", "tank"], "invalid choice: 'tank'"),
 ])
 def test_world_mjcf_bad_input_is_one_line_and_exit_2(tmp_path, args, message):
     result = subprocess.run([*COSIM, "world-mjcf", *args, "--out", str(tmp_path / "x.xml")],

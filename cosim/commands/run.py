@@ -11,20 +11,12 @@ import sys
 import time
 from pathlib import Path
 
+from cosim.commands.world_options import add_world_options, world_config
 from cosim.errors import UserError
 
 JITTER_LAWS = ("uniform", "exponential", "halfnormal")
 PATHS = ("sensor", "motor", "both")
 BRAINS = {"3": "fmi3", "2": "fmi2", "c": "c"}
-
-
-def _density(text: str) -> float:
-    """A fraction (0.10) or a percentage (10%)."""
-    try:
-        return float(text[:-1]) / 100 if text.endswith("%") else float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid density {text!r}: give a fraction like 0.10 or a percentage "
-                                         f"like 10%") from None
 
 
 def _param(text: str) -> tuple[str, float]:
@@ -39,21 +31,7 @@ def _param(text: str) -> tuple[str, float]:
 
 def add_run_options(p: argparse.ArgumentParser) -> None:
     """The options that define a run (shared by every command that starts one)."""
-    from world.config import ENVIRONMENTS, PLANT_GAINS
-
-    w = p.add_argument_group("world")
-    w.add_argument("--world", default="clutter", choices=ENVIRONMENTS, metavar="ENV",
-                   help=f"environment, one of {', '.join(ENVIRONMENTS)} (default: clutter)")
-    w.add_argument("--density", type=_density, default=None, metavar="FRACTION",
-                   help="clutter obstacle density as a fraction (0.10) or percentage (10%%) in the paper's pixel "
-                        "measure, 0..0.45 (default: 0.10)")
-    w.add_argument("--obstacles", type=int, default=None, metavar="N",
-                   help="clutter: exact number of 1x1 m obstacles instead of a density")
-    w.add_argument("--seed", type=int, default=0, metavar="N",
-                   help="seed of the world, the network's random sources and the relay (default: 0)")
-    w.add_argument("--plant", default="nominal", choices=tuple(PLANT_GAINS),
-                   help="plant gains: nominal (realised = commanded) or nrp (the NRP robot's 0.354 / 0.843) "
-                        "(default: nominal)")
+    add_world_options(p, seed_help="seed of the world, the network's random sources and the relay")
 
     t = p.add_argument_group("clock")
     t.add_argument("--duration", type=float, default=60.0, metavar="SECONDS",
@@ -120,18 +98,8 @@ def _link(args: argparse.Namespace, path: str) -> object:
 def config_from_args(args: argparse.Namespace) -> object:
     """The validated RunConfig of the options (UserError on a bad value)."""
     from cosim.config import BrainConfig, RelayConfig, RunConfig
-    from world import RobotConfig, WorldConfig
 
-    if args.obstacles is not None and args.density is not None:
-        raise UserError("give --density or --obstacles, not both")
-    for option, value in (("--density", args.density), ("--obstacles", args.obstacles)):
-        if value is not None and args.world != "clutter":  # the world would ignore it
-            raise UserError(f"{option} must go with --world clutter (got {option} {value} with --world {args.world})")
-    density = args.density
-    if density is None and args.obstacles is None and args.world == "clutter":
-        density = 0.10
-    world = WorldConfig(environment=args.world, seed=args.seed, density=density, obstacle_count=args.obstacles,
-                        robot=RobotConfig(gains=args.plant))
+    world = world_config(args)
     relay = RelayConfig(sensor=_link(args, "sensor"), motor=_link(args, "motor"), seed=args.seed)
     brain = BrainConfig(kind=BRAINS[args.fmi], network=args.network, profile=args.profile,
                         input_mode=args.input_mode, seed=args.seed, parameters=dict(args.param))

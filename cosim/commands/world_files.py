@@ -6,28 +6,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from cosim.commands.world_options import add_world_options, world_config
 from cosim.errors import UserError
 from cosim.rundir import write_output
-from world.config import ENVIRONMENTS, ROBOT_MODELS, RobotConfig, WorldConfig
-
-
-# option: (WorldConfig field, the one environment that uses it)
-ENVIRONMENT_OPTIONS = {"density": ("density", "clutter"), "obstacle-count": ("obstacle_count", "clutter"),
-                       "gap-arena": ("gap_arena", "gaps"), "gap-width": ("gap_width_m", "gaps"),
-                       "corridor-width": ("corridor_width_m", "corridor"), "box-size": ("box_size", "box")}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("world-mjcf", help="write the MJCF of a world", description=__doc__)
-    p.add_argument("--environment", default="clutter", help=f"one of: {', '.join(ENVIRONMENTS)}")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--density", type=float, default=None, help="clutter density, paper measure, fraction")
-    p.add_argument("--obstacle-count", type=int, default=None, help="clutter: number of obstacles")
-    p.add_argument("--gap-arena", default=None, help="gaps: large or small (default: large)")
-    p.add_argument("--gap-width", type=float, default=None, help="gaps: variable gap [m] (default: 4)")
-    p.add_argument("--corridor-width", type=float, default=None, help="corridor: centre-line width [m] (default: 6)")
-    p.add_argument("--box-size", default=None, help="box: small or big (default: small)")
-    p.add_argument("--robot", default="kinematic", help=f"one of: {', '.join(ROBOT_MODELS)}")
+    add_world_options(p, seed_help="seed of the world")
     p.add_argument("--out", type=Path, required=True, help="MJCF file to write")
     p.set_defaults(func=write_mjcf)
     f = sub.add_parser("world-figures", help="write the world figures (PNG) of docs/world.md")
@@ -38,16 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def write_mjcf(args: argparse.Namespace) -> int:
     from world.world import World
 
-    given = {}
-    for option, (field_name, environment) in ENVIRONMENT_OPTIONS.items():
-        value = getattr(args, option.replace("-", "_"))
-        if value is None:
-            continue
-        if args.environment in ENVIRONMENTS and args.environment != environment:  # the world would ignore it
-            raise UserError(f"--{option} must go with --environment {environment} (got --{option} {value} with "
-                            f"--environment {args.environment})")
-        given[field_name] = value
-    cfg = WorldConfig(environment=args.environment, seed=args.seed, robot=RobotConfig(model=args.robot), **given)
+    cfg = world_config(args)
     text = World(cfg).mjcf
     out = args.out.resolve()
     _make_folder(out.parent, args.out)
