@@ -19,6 +19,9 @@ CLEAR_ZONES = ("square", "circle2m")
 OBSTACLE_TEXTURES = ("grating", "checkerboard")
 GAP_ARENAS = ("large", "small")
 BOX_SIZES = ("small", "big")
+DENSITY_MAX = {"paper": 0.45, "true": 0.60}  # clutter density limits per measure (fraction)
+GAP_WIDTH_M = (0.5, 6.5)       # limits of the gaps environment's variable gap
+CORRIDOR_WIDTH_M = (0.6, 20)   # limits of the corridor's centre-line width
 MAX_PIXELS = 1 << 22
 MAX_SUBCOLUMNS = 64
 
@@ -187,7 +190,7 @@ class WorldConfig:
                      "obstacle_count", "an integer in [0, 20000]", self.obstacle_count)
             _require(self.density is None, "density", "None when obstacle_count is given", self.density)
         if self.density is not None:
-            top = 0.45 if self.density_measure == "paper" else 0.60
+            top = DENSITY_MAX["paper" if self.density_measure == "paper" else "true"]
             _require(finite_number(self.density) and 0 <= self.density <= top,
                      "density", f"a fraction in [0, {top}] ({self.density_measure} measure)", self.density)
         _choice("density_measure", self.density_measure, DENSITY_MEASURES)
@@ -196,10 +199,12 @@ class WorldConfig:
         _choice("obstacle_texture", self.obstacle_texture, OBSTACLE_TEXTURES)
         _positive("wall_grating_m", self.wall_grating_m)
         _choice("gap_arena", self.gap_arena, GAP_ARENAS)
-        _require(finite_number(self.gap_width_m) and 0.5 <= self.gap_width_m <= 6.5,
-                 "gap_width_m", "in [0.5, 6.5]", self.gap_width_m)
-        _require(finite_number(self.corridor_width_m) and 0.6 <= self.corridor_width_m <= 20,
-                 "corridor_width_m", "in [0.6, 20]", self.corridor_width_m)
+        lo, hi = GAP_WIDTH_M
+        _require(finite_number(self.gap_width_m) and lo <= self.gap_width_m <= hi,
+                 "gap_width_m", f"in [{lo}, {hi}]", self.gap_width_m)
+        lo, hi = CORRIDOR_WIDTH_M
+        _require(finite_number(self.corridor_width_m) and lo <= self.corridor_width_m <= hi,
+                 "corridor_width_m", f"in [{lo}, {hi}]", self.corridor_width_m)
         _choice("box_size", self.box_size, BOX_SIZES)
         if self.start is not None:
             start = self.start

@@ -26,22 +26,25 @@ def _density(text: str) -> float:
 
 
 def add_world_options(p: argparse.ArgumentParser, seed_help: str) -> None:
-    from world.config import BOX_SIZES, ENVIRONMENTS, GAP_ARENAS, PLANT_GAINS, ROBOT_MODELS, WorldConfig
+    from world.config import (BOX_SIZES, CORRIDOR_WIDTH_M, DENSITY_MAX, ENVIRONMENTS, GAP_ARENAS, GAP_WIDTH_M,
+                              PLANT_GAINS, ROBOT_MODELS, WorldConfig)
 
     w = p.add_argument_group("world")
     w.add_argument("--world", default="clutter", choices=ENVIRONMENTS, metavar="ENV",
                    help=f"environment, one of {', '.join(ENVIRONMENTS)} (default: clutter)")
     w.add_argument("--density", type=_density, default=None, metavar="FRACTION",
                    help="clutter obstacle density as a fraction (0.10) or percentage (10%%) in the paper's pixel "
-                        f"measure, 0..0.45 (default: {DEFAULT_DENSITY:.2f})")
+                        f"measure, 0..{DENSITY_MAX['paper']} (default: {DEFAULT_DENSITY:.2f})")
     w.add_argument("--obstacles", type=int, default=None, metavar="N",
                    help="clutter: exact number of 1x1 m obstacles instead of a density")
     w.add_argument("--gap-arena", default=None, choices=GAP_ARENAS,
                    help=f"gaps: size of the arena with the variable gap (default: {WorldConfig.gap_arena})")
     w.add_argument("--gap-width", type=float, default=None, metavar="M",
-                   help=f"gaps: width of the variable gap [m], 0.5..6.5 (default: {WorldConfig.gap_width_m:g})")
+                   help=f"gaps: width of the variable gap [m], {'..'.join(map(str, GAP_WIDTH_M))} "
+                        f"(default: {WorldConfig.gap_width_m:g})")
     w.add_argument("--corridor-width", type=float, default=None, metavar="M",
-                   help=f"corridor: centre-line width [m], 0.6..20 (default: {WorldConfig.corridor_width_m:g})")
+                   help=f"corridor: centre-line width [m], {'..'.join(map(str, CORRIDOR_WIDTH_M))} "
+                        f"(default: {WorldConfig.corridor_width_m:g})")
     w.add_argument("--box-size", default=None, choices=BOX_SIZES,
                    help=f"box: which of the empty boxes (default: {WorldConfig.box_size})")
     w.add_argument("--seed", type=int, default=0, metavar="N", help=f"{seed_help} (default: 0)")
