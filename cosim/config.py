@@ -239,10 +239,6 @@ class RunConfig:
     def steps(self) -> int:
         return -(-self.duration_us // self.step_us)
 
-    @property
-    def camera_period_us(self) -> int:
-        return self.world.camera.period_us
-
     def to_dict(self) -> dict[str, Any]:
         """The resolved configuration, JSON-ready."""
         return asdict(self)

@@ -352,7 +352,7 @@ def _wire_array(packet: EventPacket, name: str, dtype: type, count: int) -> np.n
 
 
 def encode_event_packet(packet: EventPacket) -> bytes:
-    arrays = x, y, polarity, dt_us = _event_arrays(packet)
+    x, y, polarity, dt_us = _event_arrays(packet)
     count = len(x)
     if not (type(x) is type(y) is type(polarity) is type(dt_us) is np.ndarray and x.ndim == 1
             and (x.dtype, y.dtype, polarity.dtype, dt_us.dtype) == _EVENT_DTYPES

@@ -12,7 +12,6 @@ BUILD = Path(os.environ.get("GAPFINDER_BUILD", REPO / "build"))
 # The PyPI lcm wheel puts bin/, lib/, include/ and share/java/ next to the lcm package.
 LCM_PREFIX = Path(lcm.__file__).resolve().parent.parent
 LCM_BIN = LCM_PREFIX / "bin"
-LCM_JAR = LCM_PREFIX / "share" / "java" / "lcm.jar"
 TYPES_JAR = BUILD / "lcm" / "gapfinder_types.jar"
 
 

@@ -14,8 +14,6 @@ from fmpy.util import read_csv
 from cosim import fmu_paths, snn
 from cosim.fmu_drive import FmuRunner, run_input_file
 
-OUTPUTS = ("forward_velocity", "yaw_rate", "ofi_rate", "turning", "winner")
-
 
 @pytest.fixture(scope="module")
 def direct(build_dir, tmp_path_factory):

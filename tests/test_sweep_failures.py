@@ -112,7 +112,7 @@ def test_a_sweep_runs_on_a_cluster_given_by_address(tmp_path):
         jobs = semd.plan("quick")
         remote = run_sweep(jobs, tmp_path / "remote", scheduler=address, progress=False)
         local = run_sweep(jobs, tmp_path / "local", workers=1, progress=False)
-        assert len(remote.finished) == len(jobs)
+        assert len(remote.finished) == len(local.finished) == len(jobs)
         assert (tmp_path / "remote" / "table.csv").read_bytes() == (tmp_path / "local" / "table.csv").read_bytes()
     finally:
         for proc in (worker, scheduler):

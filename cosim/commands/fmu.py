@@ -135,8 +135,6 @@ def markdown_table(path: Path) -> str:
 
 
 def run_info(args: argparse.Namespace) -> int:
-    import fmpy
-
     if args.markdown:
         if args.kind not in ([], ["fmi3"]) or args.file is not None:
             raise UserError("--markdown prints the table of the built FMI 3.0 FMU only")
