@@ -494,7 +494,7 @@ class CoreBrain:
             while t < b:  # in chunks, so the spike record never overflows
                 t = min(t + RECORD_CHUNK_US, b)
                 self.snn.advance(t)
-                counts.append(np.fromiter(self.snn.spike_counts().values(), np.int64, len(self.populations)))
+                counts.append(self.snn.spike_count_array().astype(np.int64))
                 recorded.append(self.snn.recorded())
             outputs.append(self._read())
         self._counts = counts[0] if len(counts) == 1 else np.sum(counts, axis=0)

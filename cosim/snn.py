@@ -224,9 +224,13 @@ class Snn:
         return Outputs(out.forward_velocity, out.yaw_rate, out.turning, out.winner, out.ofi_rate_hz)
 
     def spike_counts(self) -> dict[str, int]:
+        return dict(zip(self.populations, self.spike_count_array().tolist()))
+
+    def spike_count_array(self) -> np.ndarray:
+        """Spikes of every population in the last advance, in the order of `populations` (a new array)."""
         counts = np.zeros(len(self.populations), dtype=np.uint32)
         self._lib.gf_spike_counts(self._model, self._data, counts.ctypes.data)
-        return {n: int(c) for n, c in zip(self.populations, counts)}
+        return counts
 
     # ---- probing ------------------------------------------------------------------------------
     def inject(self, population: str, neuron: int, weight: float, t_us: int, channel: int | None = None) -> None:
