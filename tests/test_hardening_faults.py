@@ -25,6 +25,9 @@ from lcm_helpers import loopback_netns  # noqa: F401 (fixture)
 from master_runs import config
 
 DURATION_S = 2.0
+# the lockstep run the foreign packets must stop: long enough to be still going when they come on the fastest
+# machine (2 simulated seconds took less than the publisher's 0.3 s wait here); the first of them ends it
+FOREIGN_RUN_S = 60.0
 STEP_US = 5000
 
 
@@ -139,7 +142,7 @@ def test_packets_of_a_foreign_process_on_the_same_channel_stop_the_run(tmp_path,
     thread = threading.Thread(target=_publish_foreign, args=(tmp_path, channels.EVENTS_DELAYED, _foreign_events, sent))
     thread.start()
     try:
-        run_with_fault_relay(tmp_path, run_options(DURATION_S), [])
+        run_with_fault_relay(tmp_path, run_options(FOREIGN_RUN_S), [])
     except AssertionError as err:
         message = str(err)
     else:
