@@ -9,7 +9,8 @@ shared by several processes; wall time would measure the others); instantiation 
 timed. overhead_pct = (FMU - direct) / direct. FMI 3.0 also with its spike list off (spikes.list_capacity 0),
 at the default (1) and at the 16384 of `cosim run`, then read whole after every step (list_us: its extra cost).
 FMU states (a rollback: get, set, and their serialized form), per call after 1 s of the recording, best of three
-passes of 50 calls, with state_rollback_steps = (get + set) / doStep: what one saved-and-restored state costs in
+passes of 50 calls (get into 50 new states; serialize each into one image and deserialize that into one state,
+again and again) after a round that is not counted, with state_rollback_steps = (get + set) / doStep: what one saved-and-restored state costs in
 5 ms steps.
 """
 
@@ -80,11 +81,15 @@ def _state_us(kind: str, steps) -> dict[str, float]:
             for state in states:
                 fmu.setFMUState(state)
             done = time.thread_time()
-            images = [fmu.serializeFMUState(state) for state in states]
+            # one image and one restored state at a time, as a checkpointing master keeps them
+            for state in states:
+                image = fmu.serializeFMUState(state)
             serialized = time.thread_time()
-            back = [fmu.deserializeFMUState(image) for image in images]
+            back = fmu.deserializeFMUState(image)
+            for _ in states[1:]:
+                fmu.deserializeFMUState(image, back)
             deserialized = time.thread_time()
-            for state in states + back:
+            for state in states + [back]:
                 fmu.freeFMUState(state)
             for key, seconds in (("get", got - start), ("set", done - got), ("serialize", serialized - done),
                                  ("deserialize", deserialized - serialized)):
@@ -122,6 +127,10 @@ def run() -> Iterator[tuple[str, object]]:
     yield "fmu.fmi2.step_us", f"{fmi2:.1f}"
     yield "fmu.overhead_pct", f"{(fmi3 - direct) / direct * 100:.1f}"
     yield "fmu.fmi2.overhead_pct", f"{(fmi2 - direct) / direct * 100:.1f}"
+    # a round whose figures are dropped: until it had freed an FMU state, this process faulted in 0.7 MB of fresh
+    # memory at every serialize (172 page faults, ~250 us), so the first FMU measured looked several times dearer
+    # than the second, whichever it was (docs/fmu.md, FMU state)
+    _state_us("fmi3", steps)
     for kind, step_us in (("fmi3", fmi3), ("fmi2", fmi2)):
         state = _state_us(kind, steps)
         for key, us in state.items():
