@@ -9,9 +9,9 @@ shared by several processes; wall time would measure the others); instantiation 
 timed. overhead_pct = (FMU - direct) / direct. FMI 3.0 also with its spike list off (spikes.list_capacity 0),
 at the default (1) and at the 16384 of `cosim run`, then read whole after every step (list_us: its extra cost).
 FMU states (a rollback: get, set, and their serialized form), per call after 1 s of the recording, best of three
-passes of 50 calls (get into 50 new states; serialize each into one image and deserialize that into one state,
-again and again) after a round that is not counted, with state_rollback_steps = (get + set) / doStep: what one saved-and-restored state costs in
-5 ms steps.
+passes of 50 calls (get into 50 new states, set each, serialize each into one image kept at a time, deserialize
+that image into each) after a round that is not counted, with state_rollback_steps = (get + set) / doStep: what
+one saved-and-restored state costs in 5 ms steps.
 """
 
 from __future__ import annotations
@@ -81,15 +81,13 @@ def _state_us(kind: str, steps) -> dict[str, float]:
             for state in states:
                 fmu.setFMUState(state)
             done = time.thread_time()
-            # one image and one restored state at a time, as a checkpointing master keeps them
-            for state in states:
+            for state in states:  # one image at a time, as a checkpointing master keeps them
                 image = fmu.serializeFMUState(state)
             serialized = time.thread_time()
-            back = fmu.deserializeFMUState(image)
-            for _ in states[1:]:
-                fmu.deserializeFMUState(image, back)
+            for state in states:  # into the states made above: no allocation in the timed calls
+                fmu.deserializeFMUState(image, state)
             deserialized = time.thread_time()
-            for state in states + [back]:
+            for state in states:
                 fmu.freeFMUState(state)
             for key, seconds in (("get", got - start), ("set", done - got), ("serialize", serialized - done),
                                  ("deserialize", deserialized - serialized)):
