@@ -34,7 +34,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->plan = calloc(n, 1);
   d->firing = calloc((size_t)model->total_words, sizeof *d->firing);
   d->inbox = calloc((size_t)model->total_words, sizeof *d->inbox);
-  d->burst = calloc((size_t)model->total_burst_words + 1, sizeof *d->burst);
+  d->cal = calloc((size_t)model->total_cal_words + 1, sizeof *d->cal);
   d->spikes = calloc(n, sizeof *d->spikes);
   d->hist_idx = calloc((size_t)model->total_hist + 1, sizeof *d->hist_idx);
   d->hist_n = calloc((size_t)slots + 1, sizeof *d->hist_n);
@@ -45,9 +45,11 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->scratch = calloc(cap, sizeof *d->scratch);
   d->frame_target = calloc(cap, sizeof *d->frame_target);
   d->dc_next = calloc(n, 1);
-  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->inbox || !d->burst || !d->spikes ||
+  d->hits = calloc(2 * n, sizeof *d->hits);
+  d->hit_list = calloc(2 * n, sizeof *d->hit_list);
+  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->inbox || !d->cal || !d->spikes ||
       !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pending || !d->scratch ||
-      !d->frame_target || !d->dc_next) {
+      !d->frame_target || !d->dc_next || !d->hits || !d->hit_list) {
     gf_data_free(d);
     return GF_ERR_NOMEM;
   }
@@ -75,7 +77,7 @@ void gf_data_free(gf_data *d) {
   free(d->plan);
   free(d->firing);
   free(d->inbox);
-  free(d->burst);
+  free(d->cal);
   free(d->spikes);
   free(d->hist_idx);
   free(d->hist_n);
@@ -86,6 +88,8 @@ void gf_data_free(gf_data *d) {
   free(d->scratch);
   free(d->frame_target);
   free(d->dc_next);
+  free(d->hits);
+  free(d->hit_list);
   free(d);
 }
 
@@ -111,7 +115,7 @@ void gf_reset(const gf_model *model, gf_data *d) {
   memset(d->plan, 0, n);
   memset(d->firing, 0, (size_t)model->total_words * sizeof *d->firing);
   memset(d->inbox, 0, (size_t)model->total_words * sizeof *d->inbox);
-  memset(d->burst, 0, (size_t)model->total_burst_words * sizeof *d->burst);
+  memset(d->cal, 0, (size_t)model->total_cal_words * sizeof *d->cal);
   memset(d->hist_n, 0, sizeof *d->hist_n * (size_t)(d->hist_slots + 1));
   /* every neuron starts as a follower of its population's reference, which holds V_m(0) (spec 1.5) */
   for (int p = 0; p < model->n_pops; ++p) {
@@ -153,14 +157,14 @@ void gf_reset(const gf_model *model, gf_data *d) {
 }
 
 /* ---- state image ------------------------------------------------------------------------------
- * Layout (version 3), little-endian on every host: a header (magic, version, model fingerprint) and the step;
+ * Layout (version 4), little-endian on every host: a header (magic, version, model fingerprint) and the step;
  * per population each per-neuron field as one section (all u, then all iex, ...), its bitmaps, reference and
  * spike history; then the wheel, the random streams, the input queue (one section per field) and the read-out.
  * One routine walks the layout in three passes: save (memory to image), check (reads the image only and applies
  * every range rule, so that a rejected image changes nothing) and apply (image to memory, after the check). On a
  * little-endian host an array moves as one memcpy, and a check is a tight loop over its section of the image. */
 
-enum { GF_STATE_VERSION = 3, GF_STATE_HEADER = 16 };
+enum { GF_STATE_VERSION = 4, GF_STATE_HEADER = 16 };
 static const uint8_t magic[4] = {'G', 'F', 'S', 'N'};
 
 /* GF_STATE_BYTE_LOOP takes the byte-by-byte path on any host (snn_test_byte_loop checks it writes the same image). */

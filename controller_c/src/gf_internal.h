@@ -12,7 +12,10 @@
 
 #include <stdint.h>
 
-enum { GF_MAX_POPS = 16, GF_MAX_PROJ = 48, GF_MAX_POISSON = 2, GF_PROP_TABLE = 256, GF_WHEEL = 64, GF_QUIET_STEPS = 1 };
+enum {
+  GF_MAX_POPS = 16, GF_MAX_PROJ = 48, GF_MAX_POISSON = 2, GF_PROP_TABLE = 256, GF_WHEEL = 64, GF_QUIET_STEPS = 1,
+  GF_CALENDAR = 256 /* steps of a TDE population's spike calendar: a spike is planned less than this far ahead */
+};
 
 typedef enum gf_kind {
   GF_KIND_IAF = 0,      /* NEST iaf_psc_exp */
@@ -46,12 +49,15 @@ typedef struct gf_pop {
   double q21ex[GF_PROP_TABLE + 1], q21in[GF_PROP_TABLE + 1];
   double tau_m, tau_ex, tau_in, c_m;
   double peak_ex, peak_in; /* largest membrane response to a unit current of each channel (mV/pA) */
+  /* from the reset potential: the least excitatory current (at the first free iteration) that reaches threshold at
+   * free iteration k, in the arithmetic of next_crossing (+inf: none), and the least of those from k on */
+  double reset_need[GF_CALENDAR], reset_need_min[GF_CALENDAR];
   int refractory_sleep; /* a neuron sleeps through its refractory period (n_ref + 1 < GF_WHEEL) */
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */
   int word_off; /* offset into gf_data.active */
-  int period;    /* TDE kinds: steps between the spikes of a saturated burst (n_ref + 1); 0: no bursts */
-  int burst_off; /* offset of its `period` phase bitmaps (n_words each) in gf_data.burst */
+  int cal_off; /* TDE kinds that sleep: offset of the spike calendar (GF_CALENDAR rows of n_words) in gf_data.cal;
+                  -1: none */
 } gf_pop;
 
 /* A projection: either sparse rows (per source neuron, global buffer index and weight) or a broadcast of
@@ -60,6 +66,8 @@ typedef struct gf_proj {
   int src, tgt;  /* population indices */
   int delay;     /* steps, >= 1 */
   int broadcast; /* 1: w * (number of source spikes) to every target, channel ch */
+  int convergent; /* sparse rows of one synapse each, all of weight `weight`, onto a smaller population: the spikes
+                     of a step are counted per target and delivered once per target */
   int ch;
   double weight;    /* broadcast weight */
   int row_off;      /* sparse: rows start at model.row_start[row_off + local source] */
@@ -101,7 +109,7 @@ struct gf_model {
   int dc_window, dc_cap;
   double dc_amplitude;
   size_t event_capacity;
-  int total_words, total_hist, total_burst_words;
+  int total_words, total_hist, total_cal_words;
   /* read-out */
   int pop_sptc, pop_wta, pop_mot1, pop_mot2, pop_ofi; /* -1 when absent */
   double rate_decay_slow, rate_decay_fast, rate_norm;
@@ -111,10 +119,10 @@ struct gf_model {
   int stepwise; /* no followers: every neuron updated at every step */
 };
 
-/* A sleeper's plan. BURST: inside a saturated burst (spikes from the phase bitmaps, wheel entry one period
- * after the last). FIRE: its wheel entry is a predicted threshold crossing: at that step it fires without being
- * stepped, from the closed-form state. NONE: it is stepped when woken. */
-typedef enum gf_plan { GF_PLAN_NONE = 0, GF_PLAN_BURST = 1, GF_PLAN_FIRE = 2 } gf_plan;
+/* A sleeper's plan. FIRE: its wake-up iteration is a predicted threshold crossing, where it fires without being
+ * stepped, from the closed-form state (an iaf neuron on the wheel, a TDE neuron in its population's calendar).
+ * NONE: it is stepped when woken. */
+typedef enum gf_plan { GF_PLAN_NONE = 0, GF_PLAN_FIRE = 1 } gf_plan;
 
 typedef enum gf_pending_kind { GF_PENDING_CAMERA = 0, GF_PENDING_SPIKE = 1 } gf_pending_kind;
 
@@ -146,9 +154,9 @@ struct gf_data {
   int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
   uint8_t *plan;     /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */
-  uint64_t *burst;   /* per population and phase (step mod period): the sleepers whose burst fires at that phase
-                        (derived from plan and since; rebuilt on load) */
-  uint64_t *firing;  /* [total_words]: sleepers of GF_PLAN_FIRE woken this step, fired by their population's
+  uint64_t *cal;     /* per TDE population and step (mod GF_CALENDAR): its sleepers of plan FIRE that fire then
+                        (derived from plan and wake_at; rebuilt on load) */
+  uint64_t *firing;  /* [total_words]: iaf sleepers of GF_PLAN_FIRE woken this step, fired by their population's
                         update (transient within a step, not state) */
   uint64_t *inbox;   /* [total_words]: iaf sleepers that cannot fire and hold buffered input for the next update,
                         which absorbs it without waking them (derived: rebuilt on load from the buffers) */
@@ -176,6 +184,8 @@ struct gf_data {
   int32_t *frame_target;
   size_t frame_n;
   uint8_t *dc_next; /* scratch of the DC window switch (not state) */
+  int32_t *hits, *hit_list; /* scratch of a convergent projection's routing: spikes per target buffer index (zero
+                               between uses) and the targets hit (not state) */
   /* read-out */
   int64_t last_mot1, last_mot2; /* stamp (iteration end) of the last spike, or INT64_MIN/2 */
   double rate_slow, rate_fast;
@@ -201,7 +211,7 @@ void gf_materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at
 /* The state of sleeper g (active, not awake) of population p at the start of iteration `at` (>= its `since`). */
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r);
-/* Rebuild what is derived from the saved state (after loading one): the burst phase bitmaps from the plans (clears
+/* Rebuild what is derived from the saved state (after loading one): the spike calendars from the plans (clears
  * plans a save cannot hold) and the inbox from the buffers of sleepers. */
 void gf_derived_rebuild(const gf_model *m, gf_data *d);
 /* Membrane response over a span h (ms) to a unit exponential current (spec 1.2; singular case included). */

@@ -151,6 +151,10 @@ static void finish_proj(builder *b, int src_pop, int tgt_pop, int delay, long *r
   }
   for (int i = n_src; i > 0; --i) rows[i] = rows[i - 1];
   rows[0] = (int32_t)m->n_syn;
+  p->convergent = b->n == n_src && m->pop[tgt_pop].size < n_src;
+  for (int i = 0; i < n_src && p->convergent; ++i)
+    p->convergent = rows[i + 1] - rows[i] == 1 && m->syn_w[rows[i]] == m->syn_w[rows[0]];
+  if (p->convergent) p->weight = m->syn_w[rows[0]];
   m->n_syn += b->n;
   m->n_syn_table += b->n;
   m->n_rows += n_src + 1;
@@ -419,9 +423,11 @@ gf_status gf_model_create(const gf_config *cfg, gf_model **model, char *msg, siz
     /* a neuron at rest without input stays at rest only below threshold */
     pp->always_step = m->stepwise || pp->theta <= 0 || pp->i_e != 0;
     pp->refractory_sleep = !pp->always_step && pp->n_ref > 0 && pp->n_ref + 1 < GF_WHEEL;
-    pp->period = !pp->always_step && pp->kind != GF_KIND_IAF ? pp->n_ref + 1 : 0;
-    pp->burst_off = m->total_burst_words;
-    m->total_burst_words += pp->period * pp->n_words;
+    pp->cal_off = -1;
+    if (!pp->always_step && pp->kind != GF_KIND_IAF) {
+      pp->cal_off = m->total_cal_words;
+      m->total_cal_words += GF_CALENDAR * pp->n_words;
+    }
   }
   m->n_rng += 1; /* the mode N subsampling stream */
   *model = m;
@@ -457,6 +463,18 @@ static double response_peak(double tau_syn, double tau_m, double c_m) {
   return gf_propagator_21(tau_syn, tau_m, c_m, t);
 }
 
+/* The least current i with e22[k] * u_reset + q21ex[k] * i >= theta, rounded as the membrane value after k free
+ * iterations is (next_crossing), so that comparing a current with it decides that inequality exactly. */
+static double least_current(const gf_pop *p, int k) {
+  const double a = p->e22[k] * p->u_reset, q = p->q21ex[k];
+  if (!(q > 0) || !isfinite(a)) return INFINITY;
+  double i = (p->theta - a) / q;
+  if (!isfinite(i)) return INFINITY;
+  while (a + q * i < p->theta) i = nextafter(i, INFINITY);
+  for (double below = nextafter(i, -INFINITY); a + q * below >= p->theta; below = nextafter(i, -INFINITY)) i = below;
+  return i;
+}
+
 void gf_pop_tables(gf_pop *p) {
   for (int k = 0; k <= GF_PROP_TABLE; ++k) {
     const double t = k * GF_H_MS;
@@ -468,4 +486,9 @@ void gf_pop_tables(gf_pop *p) {
   }
   p->peak_ex = response_peak(p->tau_ex, p->tau_m, p->c_m);
   p->peak_in = response_peak(p->tau_in, p->tau_m, p->c_m);
+  for (int k = GF_CALENDAR - 1; k >= 0; --k) {
+    p->reset_need[k] = k ? least_current(p, k) : INFINITY;
+    const double later = k + 1 < GF_CALENDAR ? p->reset_need_min[k + 1] : INFINITY;
+    p->reset_need_min[k] = p->reset_need[k] < later ? p->reset_need[k] : later;
+  }
 }

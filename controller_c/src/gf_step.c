@@ -107,86 +107,15 @@ static GF_INLINE void propagate(const gf_pop *p, gf_kind kind, double *u, double
   else propagate_span(p, kind, 0, u, iex, iin, gain, itp, r, k);
 }
 
-/* ---- saturated bursts ---------------------------------------------------------------------------
- * A TDE neuron that has just fired and, without further input, fires again at the first step after its
- * refractory period keeps doing so every period = n_ref + 1 steps while the decaying trigger current suffices
- * (the gain is constant: no rising trigger, not yet cleared). Its spikes are then known in closed form: it sleeps
- * through the whole burst (wheel entry at the step after it) and the phase bitmap of its population emits its
- * spikes at the steps = its start (mod period). Between those spikes its state is the reset potential, the
- * refractory count from the last spike and the currents decayed from the start; an input ends the burst early. */
-
-/* Does burst spike j, at free step k = period * j - 1 counted from the stored state (it0, fac0), happen? The
- * update of that step from the reset potential, as update_tde_kind computes it. */
-static GF_INLINE int burst_fires(const gf_pop *p, gf_kind kind, double it0, double fac0, double gain, int64_t k) {
-  const double it = it0 * e_pow(p->e11ex, p->tau_ex, k);
-  if (it < p->gain_reset) return 0; /* the gain is cleared first */
-  double u;
-  if (kind == GF_KIND_TDE_NEST) {
-    u = p->u_reset * p->p22 + (it * gain) * p->p21ex;
-  } else {
-    const double fac = fac0 * e_pow(p->e11in, p->tau_in, k);
-    u = p->u_reset * p->p22 + fac * p->p21in + (p->semd_scale * gain * it) * p->p21ex;
-  }
-  return u >= p->theta;
-}
-
-/* Number of consecutive burst spikes j = 1, 2, ... (0: none). The drive falls with j, so the spikes that happen are
- * j = 1 .. length. NEST TDE: estimated in closed form (one current), then settled exactly by the evaluation of
- * the update; otherwise doubling and bisection. */
-static GF_INLINE int64_t burst_length(const gf_pop *p, gf_kind kind, double it0, double fac0, double gain) {
-  const int64_t period = p->period, longest = (int64_t)1 << 24;
-  if (!burst_fires(p, kind, it0, fac0, gain, period - 1)) return 0;
-  if (kind == GF_KIND_TDE_NEST) {
-    /* trigger current needed at the free step: above the gain reset, and enough to lift reset to threshold */
-    const double need_drive = (p->theta - p->u_reset * p->p22) / (gain * p->p21ex);
-    const double need = need_drive > p->gain_reset ? need_drive : p->gain_reset;
-    const double k_last = log(it0 / need) * p->tau_ex / (GF_STEP_US * 1e-3); /* E(k) >= need / it0 */
-    int64_t j = k_last < (double)(longest * period) ? (int64_t)((k_last + 1) / (double)period) : longest;
-    if (j < 1) j = 1;
-    while (j > 1 && !burst_fires(p, kind, it0, fac0, gain, period * j - 1)) --j;
-    while (j < longest && burst_fires(p, kind, it0, fac0, gain, period * (j + 1) - 1)) ++j;
-    return j;
-  }
-  int64_t fires = 1, fails = 2;
-  while (burst_fires(p, kind, it0, fac0, gain, period * fails - 1)) {
-    fires = fails;
-    if (fails >= longest) return fires;
-    fails *= 2;
-  }
-  while (fails - fires > 1) {
-    const int64_t mid = fires + (fails - fires) / 2;
-    if (burst_fires(p, kind, it0, fac0, gain, period * mid - 1)) fires = mid;
-    else fails = mid;
-  }
-  return fires;
-}
-
-static inline uint64_t *burst_word(const gf_pop *p, gf_data *d, int64_t phase_step, int j) {
-  return &d->burst[p->burst_off + (size_t)(phase_step % p->period) * (size_t)p->n_words + (size_t)(j >> 6)];
-}
-
-/* The state of a sleeper at the start of iteration `at`, from the stored state valid at `since`. */
-static GF_INLINE void sleeper_state(const gf_pop *p, gf_kind kind, int plan, int64_t since, int64_t at, double *u,
-                                    double *iex, double *iin, double *gain, double *itp, int32_t *r) {
-  const int64_t k = at - since;
-  if (plan != GF_PLAN_BURST || k < p->period) {
-    propagate(p, kind, u, iex, iin, gain, itp, r, k); /* before the first burst spike: refractory only */
-    return;
-  }
-  const int64_t after_spike = k % p->period; /* steps since the last burst spike, which left u at reset */
-  const double it0 = *iex;
-  *u = p->u_reset;
-  *r = (int32_t)(p->n_ref - after_spike);
-  *itp = it0 * e_pow(p->e11ex, p->tau_ex, k - 1);
-  *iex = it0 * e_pow(p->e11ex, p->tau_ex, k);
-  *iin *= e_pow(p->e11in, p->tau_in, k);
-  if (*itp < p->gain_reset) *gain = 0; /* cleared at the last iteration (the trigger current only fell) */
-}
-
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r) {
   *u = d->u[g], *iex = d->iex[g], *iin = d->iin[g], *gain = d->m[g], *itp = d->itp[g], *r = d->r[g];
-  sleeper_state(p, p->kind, d->plan[g], d->since[g], at, u, iex, iin, gain, itp, r);
+  propagate(p, p->kind, u, iex, iin, gain, itp, r, at - d->since[g]);
+}
+
+/* The calendar word of TDE neuron g (local index j) at iteration `step`: its planned spikes (see settle). */
+static inline uint64_t *cal_word(const gf_pop *p, gf_data *d, int64_t step, int j) {
+  return &d->cal[p->cal_off + (size_t)((uint64_t)step % GF_CALENDAR) * (size_t)p->n_words + (size_t)(j >> 6)];
 }
 
 /* An individual asleep for good (no wheel entry): an iaf one absorbs its inputs (absorb). */
@@ -195,7 +124,7 @@ static inline int asleep_for_good(const gf_data *d, size_t wi, uint64_t bit, int
 }
 
 void gf_derived_rebuild(const gf_model *m, gf_data *d) {
-  memset(d->burst, 0, (size_t)m->total_burst_words * sizeof *d->burst);
+  memset(d->cal, 0, (size_t)m->total_cal_words * sizeof *d->cal);
   memset(d->inbox, 0, (size_t)m->total_words * sizeof *d->inbox);
   for (int pi = 0; pi < m->n_pops; ++pi) {
     const gf_pop *p = &m->pop[pi];
@@ -207,14 +136,12 @@ void gf_derived_rebuild(const gf_model *m, gf_data *d) {
           (d->buf[g] != 0 || d->buf[m->n_neurons + g] != 0))
         d->inbox[p->word_off + (j >> 6)] |= bit;
       if (d->plan[g] == GF_PLAN_NONE) continue;
-      const int64_t start = d->since[g] - 1, span = d->wake_at[g] - start;
-      /* only what a save can hold: an asleep neuron on the wheel; in a burst a TDE woken one period after its last
-       * burst spike */
-      const int sound = asleep && start >= 0 && d->wake_at[g] != GF_FOREVER;
-      if (sound && p->period && d->plan[g] == GF_PLAN_BURST && span >= 2 * p->period && span % p->period == 0)
-        *burst_word(p, d, start, j) |= bit;
-      else if (!(sound && d->plan[g] == GF_PLAN_FIRE))
-        d->plan[g] = GF_PLAN_NONE;
+      /* only what a save can hold: an asleep neuron at a crossing planned after its last update (a TDE's less than
+       * GF_CALENDAR steps ahead) */
+      const int64_t ahead = d->wake_at[g] - (d->since[g] - 1);
+      const int sound = asleep && d->since[g] >= 1 && d->wake_at[g] != GF_FOREVER;
+      if (sound && p->cal_off >= 0 && ahead < GF_CALENDAR) *cal_word(p, d, d->wake_at[g], j) |= bit;
+      else if (!(sound && p->kind == GF_KIND_IAF)) d->plan[g] = GF_PLAN_NONE;
     }
   }
 }
@@ -222,10 +149,11 @@ void gf_derived_rebuild(const gf_model *m, gf_data *d) {
 static GF_INLINE void wake_kind(const gf_model *m, gf_data *d, int pi, gf_kind kind, int32_t g, int64_t at) {
   const gf_pop *p = &m->pop[pi];
   const int j = g - p->offset;
-  sleeper_state(p, kind, d->plan[g], d->since[g], at, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g],
-                &d->r[g]);
-  if (d->plan[g] == GF_PLAN_BURST) *burst_word(p, d, d->since[g] - 1, j) &= ~(1ULL << (j & 63));
-  if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + (j >> 6)] &= ~(1ULL << (j & 63));
+  propagate(p, kind, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g], &d->r[g], at - d->since[g]);
+  if (d->plan[g] == GF_PLAN_FIRE) {
+    if (kind == GF_KIND_IAF) d->firing[p->word_off + (j >> 6)] &= ~(1ULL << (j & 63));
+    else *cal_word(p, d, d->wake_at[g], j) &= ~(1ULL << (j & 63));
+  }
   d->plan[g] = GF_PLAN_NONE;
   d->awake[p->word_off + (j >> 6)] |= 1ULL << (j & 63);
   d->wake_at[g] = GF_FOREVER;
@@ -249,17 +177,6 @@ static inline void sleep_until(const gf_model *m, gf_data *d, const gf_pop *p, u
   }
 }
 
-/* After its spike now: sleep through the burst if the next spike already is one (returns 1). */
-static GF_INLINE int start_burst(const gf_model *m, gf_data *d, const gf_pop *p, gf_kind kind, uint64_t *awake, int b,
-                                 int32_t g, double it, double fac, double gain) {
-  const int64_t length = burst_length(p, kind, it, fac, gain);
-  if (length < 1) return 0;
-  sleep_until(m, d, p, awake, b, g, d->step + p->period * (length + 1));
-  d->plan[g] = GF_PLAN_BURST;
-  *burst_word(p, d, d->step, g - p->offset) |= 1ULL << ((g - p->offset) & 63);
-  return 1;
-}
-
 /* The sleepers of population pi scheduled for this step; returns the entries kept for a later turn. */
 static GF_INLINE int32_t wake_scheduled_pop(const gf_model *m, gf_data *d, int pi, gf_kind kind, uint64_t *slot) {
   const int64_t n = d->step;
@@ -273,7 +190,7 @@ static GF_INLINE int32_t wake_scheduled_pop(const gf_model *m, gf_data *d, int p
         bits &= bits - 1;
         const int32_t g = p->offset + wi * 64 + b;
         const int asleep = !((d->awake[p->word_off + wi] >> b) & 1) && ((d->active[p->word_off + wi] >> b) & 1);
-        if (asleep && d->wake_at[g] == n) {
+        if (asleep && d->wake_at[g] == n && !(kind != GF_KIND_IAF && d->plan[g] == GF_PLAN_FIRE)) {
           if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
           else wake_kind(m, d, pi, kind, g, n);
         } else if (asleep && d->wake_at[g] > n && d->wake_at[g] != GF_FOREVER && wheel_slot(d->wake_at[g]) == wheel_slot(n)) {
@@ -422,6 +339,27 @@ check_gain:
   return GF_FIRES_AT;
 }
 
+/* A TDE individual, after its update of the current step, sleeps until its spike `fire` + 1 iterations ahead (less
+ * than GF_CALENDAR - 1): off the wheel, the spike in its population's calendar. */
+static inline void plan_spike(gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g, int64_t fire) {
+  *awake &= ~(1ULL << b);
+  d->since[g] = d->step + 1;
+  d->wake_at[g] = d->step + 1 + fire;
+  d->plan[g] = GF_PLAN_FIRE;
+  *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << ((g - p->offset) & 63);
+}
+
+/* From the reset potential with current i_h > 0 at the first free iteration: the first free iteration k >= from at
+ * which the membrane reaches threshold, decided as next_crossing decides it (reset_need); 0: none below
+ * GF_CALENDAR. */
+static inline int64_t reset_crossing(const gf_pop *p, double i_h, int64_t from) {
+  for (int64_t k = from > 1 ? from : 1; k < GF_CALENDAR; ++k) {
+    if (i_h < p->reset_need_min[k]) return 0;
+    if (i_h >= p->reset_need[k]) return k;
+  }
+  return 0;
+}
+
 /* After an update: sleep until the predicted threshold crossing (there it fires without being stepped), forever, or
  * through the refractory period; stay awake when nothing is known. hint: see next_crossing (0: none). */
 static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_kind kind, uint64_t *awake, int b,
@@ -434,18 +372,20 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
                                                     : may_sleep(p, u, scale * gain * iex,
                                                                 kind == GF_KIND_TDE_SPINN ? iin : 0)))) {
     sleep_until(m, d, p, awake, b, g, GF_FOREVER);
+  } else if (res == GF_FIRES_AT && kind != GF_KIND_IAF && fire >= 1 && fire < GF_CALENDAR - 1) {
+    plan_spike(d, p, awake, b, g, fire);
   } else if (res == GF_FIRES_AT) {
     if (fire >= 1) sleep_until(m, d, p, awake, b, g, d->step + 1 + (fire < GF_WHEEL - 2 ? fire : GF_WHEEL - 2));
-    if (fire >= 1 && fire < GF_WHEEL - 2) d->plan[g] = GF_PLAN_FIRE;
+    if (kind == GF_KIND_IAF && fire >= 1 && fire < GF_WHEEL - 2) d->plan[g] = GF_PLAN_FIRE;
   } else if (r == p->n_ref && p->refractory_sleep) {
     sleep_until(m, d, p, awake, b, g, d->step + p->n_ref + 1);
   }
 }
 
 
-/* Add w to a neuron's next-slot buffer (index = channel * n_neurons + neuron). An iaf sleeper that cannot fire keeps
- * sleeping: its update absorbs the input (absorb). */
-static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w, int64_t at) {
+/* A neuron's next-slot buffer (index = channel * n_neurons + neuron) is about to take an input: the neuron gets its own
+ * state, awake at `at`; an iaf sleeper that cannot fire keeps sleeping: its update absorbs the input (absorb). */
+static inline void reach(const gf_model *m, gf_data *d, int32_t slot, int64_t at) {
   const int32_t g = slot >= m->n_neurons ? slot - m->n_neurons : slot;
   const int pi = m->pop_of[g];
   const gf_pop *p = &m->pop[pi];
@@ -456,6 +396,10 @@ static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w
     d->inbox[wi] |= bit;
   else
     materialise(m, d, pi, g, at);
+}
+
+static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w, int64_t at) {
+  reach(m, d, slot, at);
   d->buf[slot] += w;
 }
 
@@ -489,7 +433,7 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
   const int64_t k = d->step - d->since[g]; /* iterations slept before this one */
   const int64_t hint = d->u[g] == p->u_reset && d->r[g] == p->n_ref ? k - p->n_ref + 1 : 0;
   const double it0 = d->iex[g];
-  d->firing[p->word_off + ((g - p->offset) >> 6)] &= ~(1ULL << b);
+  if (kind == GF_KIND_IAF) d->firing[p->word_off + ((g - p->offset) >> 6)] &= ~(1ULL << b);
   d->plan[g] = GF_PLAN_NONE;
   d->u[g] = p->u_reset;
   d->r[g] = p->n_ref;
@@ -498,8 +442,15 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
   if (kind != GF_KIND_IAF) d->itp[g] = it0 * e_pow(p->e11ex, p->tau_ex, k);
   record_spike(m, d, pi, g);
   *awake |= 1ULL << b; /* settle puts it to sleep again (sleep_until expects an awake neuron) */
-  if (kind != GF_KIND_IAF && p->period && start_burst(m, d, p, kind, awake, b, g, d->iex[g], d->iin[g], d->m[g]))
-    return;
+  if (kind == GF_KIND_TDE_NEST) { /* driven by m * I_T alone: the next spike of its train from the table */
+    const double i_h = d->m[g] * d->iex[g] * e_pow(p->e11ex, p->tau_ex, p->n_ref);
+    const int64_t free_k = i_h > 0 ? reset_crossing(p, i_h, hint) : 0, fire = p->n_ref + free_k - 1;
+    if (free_k && fire >= 1 && fire < GF_CALENDAR - 1 &&
+        d->iex[g] * e_pow(p->e11ex, p->tau_ex, fire) >= p->gain_reset) { /* the gain still holds then */
+      plan_spike(d, p, awake, b, g, fire);
+      return;
+    }
+  }
   settle(m, d, p, kind, awake, b, g, d->u[g], d->iex[g], d->iin[g], d->m[g], d->r[g], hint);
 }
 
@@ -624,18 +575,20 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
   const int n = m->n_neurons;
   const double tol = m->quiet_tol;
   const int spinn = kind == GF_KIND_TDE_SPINN;
-  const uint64_t *bursting = p->period ? burst_word(p, d, d->step, 0) : NULL;
+  uint64_t *calendar = p->cal_off >= 0 ? cal_word(p, d, d->step, 0) : NULL;
   for (int wi = 0; wi < p->n_words; ++wi) {
     uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    const uint64_t planned = d->firing[p->word_off + wi];
-    uint64_t bits = *awake | planned | (bursting ? bursting[wi] : 0);
+    uint64_t bits = *awake;
+    if (calendar) {
+      bits |= calendar[wi];
+      calendar[wi] = 0; /* fired below; a spike planned below is later */
+    }
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
       if (!((*awake >> b) & 1)) {
-        if ((planned >> b) & 1) fire_planned(m, d, pi, kind, awake, b, g);
-        else record_spike(m, d, pi, g); /* a burst spike of a sleeper */
+        fire_planned(m, d, pi, kind, awake, b, g);
         continue;
       }
       double u = d->u[g], it = d->iex[g], fac = d->iin[g], gain = d->m[g];
@@ -687,8 +640,7 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       d->itp[g] = itp;
       /* asleep only when no gain step is due (the trigger current is not rising) */
       d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
-      if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref) &&
-          !(fired && p->period && start_burst(m, d, p, kind, awake, b, g, it, fac, gain)))
+      if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref))
         settle(m, d, p, kind, awake, b, g, u, it, fac, gain, r, 0);
     }
   }
@@ -762,6 +714,21 @@ static void route_list(const gf_model *m, gf_data *d, const gf_proj *q, const in
     return;
   }
   const int off = m->pop[q->src].offset;
+  if (q->convergent) { /* each target's sum takes the same additions as spike by spike */
+    int32_t n_hit = 0;
+    for (int k = 0; k < count; ++k) {
+      const int i = src_global ? src_global[k] - off : src_local[k];
+      const int32_t slot = m->syn_tgt[m->row_start[q->row_off + i]];
+      if (d->hits[slot]++ == 0) d->hit_list[n_hit++] = slot;
+    }
+    for (int32_t h = 0; h < n_hit; ++h) {
+      const int32_t slot = d->hit_list[h];
+      reach(m, d, slot, d->step + 1);
+      for (int32_t c = d->hits[slot]; c > 0; --c) d->buf[slot] += q->weight;
+      d->hits[slot] = 0;
+    }
+    return;
+  }
   for (int k = 0; k < count; ++k) {
     const int i = src_global ? src_global[k] - off : src_local[k];
     const int32_t *rows = m->row_start + q->row_off;
