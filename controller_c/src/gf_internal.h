@@ -50,8 +50,8 @@ typedef struct gf_pop {
   double tau_m, tau_ex, tau_in, c_m;
   double peak_ex, peak_in; /* largest membrane response to a unit current of each channel (mV/pA) */
   /* from the reset potential: the least excitatory current (at the first free iteration) that reaches threshold at
-   * free iteration k, in the arithmetic of next_crossing (+inf: none), and the least of those from k on */
-  double reset_need[GF_CALENDAR], reset_need_min[GF_CALENDAR];
+   * some free iteration up to k, in the arithmetic of next_crossing (+inf: none; non-increasing in k) */
+  double reset_need[GF_CALENDAR];
   int refractory_sleep; /* a neuron sleeps through its refractory period (n_ref + 1 < GF_WHEEL) */
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */

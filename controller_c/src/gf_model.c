@@ -486,9 +486,9 @@ void gf_pop_tables(gf_pop *p) {
   }
   p->peak_ex = response_peak(p->tau_ex, p->tau_m, p->c_m);
   p->peak_in = response_peak(p->tau_in, p->tau_m, p->c_m);
-  for (int k = GF_CALENDAR - 1; k >= 0; --k) {
-    p->reset_need[k] = k ? least_current(p, k) : INFINITY;
-    const double later = k + 1 < GF_CALENDAR ? p->reset_need_min[k + 1] : INFINITY;
-    p->reset_need_min[k] = p->reset_need[k] < later ? p->reset_need[k] : later;
+  p->reset_need[0] = INFINITY;
+  for (int k = 1; k < GF_CALENDAR; ++k) {
+    const double need = least_current(p, k);
+    p->reset_need[k] = need < p->reset_need[k - 1] ? need : p->reset_need[k - 1];
   }
 }

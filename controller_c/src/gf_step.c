@@ -349,15 +349,27 @@ static inline void plan_spike(gf_data *d, const gf_pop *p, uint64_t *awake, int 
   *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << ((g - p->offset) & 63);
 }
 
-/* From the reset potential with current i_h > 0 at the first free iteration: the first free iteration k >= from at
- * which the membrane reaches threshold, decided as next_crossing decides it (reset_need); 0: none below
- * GF_CALENDAR. */
+/* From the reset potential with current i_h > 0 at the first free iteration: the first free iteration at which the
+ * membrane reaches threshold, decided as next_crossing decides it (reset_need); 0: none below GF_CALENDAR. The
+ * search starts at `from`, which no earlier crossing precedes (a train's currents only fall), with doubling strides
+ * (in a train the next crossing is at most a few iterations later), then by bisection. */
 static inline int64_t reset_crossing(const gf_pop *p, double i_h, int64_t from) {
-  for (int64_t k = from > 1 ? from : 1; k < GF_CALENDAR; ++k) {
-    if (i_h < p->reset_need_min[k]) return 0;
-    if (i_h >= p->reset_need[k]) return k;
+  const double *need = p->reset_need;
+  int64_t lo = from > 1 ? from : 1;
+  if (lo >= GF_CALENDAR) return 0;
+  if (need[lo] <= i_h) return lo;
+  int64_t hi = lo + 1;
+  for (int64_t stride = 1; hi < GF_CALENDAR && need[hi] > i_h; stride *= 2) lo = hi, hi = lo + stride;
+  if (hi >= GF_CALENDAR) {
+    hi = GF_CALENDAR - 1;
+    if (need[hi] > i_h) return 0;
   }
-  return 0;
+  while (hi - lo > 1) { /* need[lo] > i_h >= need[hi] */
+    const int64_t mid = lo + (hi - lo) / 2;
+    if (need[mid] <= i_h) hi = mid;
+    else lo = mid;
+  }
+  return hi;
 }
 
 /* After an update: sleep until the predicted threshold crossing (there it fires without being stepped), forever, or
