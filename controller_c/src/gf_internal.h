@@ -52,6 +52,7 @@ typedef struct gf_pop {
   /* from the reset potential: the least excitatory current (at the first free iteration) that reaches threshold at
    * some free iteration up to k, in the arithmetic of next_crossing (+inf: none; non-increasing in k) */
   double reset_need[GF_CALENDAR];
+  double e11ex_ref; /* the trigger current's decay over the refractory period (as e_pow computes it) */
   int refractory_sleep; /* a neuron sleeps through its refractory period (n_ref + 1 < GF_WHEEL) */
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */

@@ -486,6 +486,8 @@ void gf_pop_tables(gf_pop *p) {
   }
   p->peak_ex = response_peak(p->tau_ex, p->tau_m, p->c_m);
   p->peak_in = response_peak(p->tau_in, p->tau_m, p->c_m);
+  p->e11ex_ref =
+      p->n_ref <= GF_PROP_TABLE ? p->e11ex[p->n_ref] : exp(-(double)p->n_ref * (GF_STEP_US * 1e-3) / p->tau_ex);
   p->reset_need[0] = INFINITY;
   for (int k = 1; k < GF_CALENDAR; ++k) {
     const double need = least_current(p, k);

@@ -446,24 +446,27 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
   const int64_t hint = d->u[g] == p->u_reset && d->r[g] == p->n_ref ? k - p->n_ref + 1 : 0;
   const double it0 = d->iex[g];
   if (kind == GF_KIND_IAF) d->firing[p->word_off + ((g - p->offset) >> 6)] &= ~(1ULL << b);
-  d->plan[g] = GF_PLAN_NONE;
   d->u[g] = p->u_reset;
   d->r[g] = p->n_ref;
-  d->iex[g] = it0 * e_pow(p->e11ex, p->tau_ex, k + 1);
+  const double iex = it0 * e_pow(p->e11ex, p->tau_ex, k + 1);
+  d->iex[g] = iex;
   d->iin[g] *= e_pow(p->e11in, p->tau_in, k + 1);
   if (kind != GF_KIND_IAF) d->itp[g] = it0 * e_pow(p->e11ex, p->tau_ex, k);
   record_spike(m, d, pi, g);
-  *awake |= 1ULL << b; /* settle puts it to sleep again (sleep_until expects an awake neuron) */
   if (kind == GF_KIND_TDE_NEST) { /* driven by m * I_T alone: the next spike of its train from the table */
-    const double i_h = d->m[g] * d->iex[g] * e_pow(p->e11ex, p->tau_ex, p->n_ref);
+    const double i_h = d->m[g] * iex * p->e11ex_ref;
     const int64_t free_k = i_h > 0 ? reset_crossing(p, i_h, hint) : 0, fire = p->n_ref + free_k - 1;
     if (free_k && fire >= 1 && fire < GF_CALENDAR - 1 &&
-        d->iex[g] * e_pow(p->e11ex, p->tau_ex, fire) >= p->gain_reset) { /* the gain still holds then */
-      plan_spike(d, p, awake, b, g, fire);
+        iex * e_pow(p->e11ex, p->tau_ex, fire) >= p->gain_reset) { /* the gain still holds then */
+      d->since[g] = d->step + 1; /* asleep on, plan FIRE */
+      d->wake_at[g] = d->step + 1 + fire;
+      *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << b;
       return;
     }
   }
-  settle(m, d, p, kind, awake, b, g, d->u[g], d->iex[g], d->iin[g], d->m[g], d->r[g], hint);
+  d->plan[g] = GF_PLAN_NONE;
+  *awake |= 1ULL << b; /* settle puts it to sleep again (sleep_until expects an awake neuron) */
+  settle(m, d, p, kind, awake, b, g, d->u[g], iex, d->iin[g], d->m[g], d->r[g], hint);
 }
 
 /* An iaf sleeper that cannot fire, with buffered input for this iteration: its update in closed form from the stored
