@@ -53,6 +53,9 @@ typedef struct gf_pop {
    * some free iteration up to k, in the arithmetic of next_crossing (+inf: none; non-increasing in k) */
   double reset_need[GF_CALENDAR];
   double e11ex_ref; /* the trigger current's decay over the refractory period (as e_pow computes it) */
+  int fold_span; /* iterations over which an inhibitory input is propagated back to a sleeper's stored state (absorb):
+                    at most half the tables, so that its next propagation, which rebases it, stays in them, and
+                    while the back propagation amplifies by less than 20 */
   int refractory_sleep; /* a neuron sleeps through its refractory period (n_ref + 1 < GF_WHEEL) */
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */

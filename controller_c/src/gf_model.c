@@ -488,6 +488,9 @@ void gf_pop_tables(gf_pop *p) {
   p->peak_in = response_peak(p->tau_in, p->tau_m, p->c_m);
   p->e11ex_ref =
       p->n_ref <= GF_PROP_TABLE ? p->e11ex[p->n_ref] : exp(-(double)p->n_ref * (GF_STEP_US * 1e-3) / p->tau_ex);
+  p->fold_span = 0;
+  while (p->fold_span < GF_PROP_TABLE / 2 && p->e22[p->fold_span + 1] > 0.05 && p->e11in[p->fold_span + 1] > 0.05)
+    ++p->fold_span;
   p->reset_need[0] = INFINITY;
   for (int k = 1; k < GF_CALENDAR; ++k) {
     const double need = least_current(p, k);

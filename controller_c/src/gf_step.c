@@ -471,13 +471,25 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
 
 /* An iaf sleeper that cannot fire, with buffered input for this iteration: its update in closed form from the stored
  * state (it cannot cross threshold in it), then the input. Inhibition leaves it unable to fire (the future
- * trajectory only falls), so it sleeps on; after excitation it settles as after a stepped update. */
+ * trajectory only falls), so it sleeps on; after excitation it settles as after a stepped update. Inhibition alone
+ * into a sleeper that is not refractory is not propagated: the stored state at `since` takes the input propagated
+ * back there, P(k)^-1 (0, w), so that the free propagation gives the same state (exact in arithmetic) from the
+ * iteration it reaches the neuron on; only over fold_span iterations. */
 static GF_INLINE void absorb(const gf_model *m, gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g,
                              double bex, double bin) {
   const int n = m->n_neurons;
+  const int64_t k = d->step + 1 - d->since[g];
+  if (d->buf[g] + bex == 0 && d->r[g] == 0 && k <= p->fold_span) {
+    const double back = (d->buf[n + g] + bin) / p->e11in[k];
+    d->buf[g] = 0;
+    d->buf[n + g] = 0;
+    d->iin[g] += back;
+    d->u[g] -= p->q21in[k] * back / p->e22[k];
+    return;
+  }
   double u = d->u[g], iex = d->iex[g], iin = d->iin[g], gain = 0, itp = 0;
   int32_t r = d->r[g];
-  propagate(p, GF_KIND_IAF, &u, &iex, &iin, &gain, &itp, &r, d->step + 1 - d->since[g]);
+  propagate(p, GF_KIND_IAF, &u, &iex, &iin, &gain, &itp, &r, k);
   const double in_ex = d->buf[g] + bex;
   iex += in_ex;
   iin += d->buf[n + g] + bin;
