@@ -41,6 +41,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->rng = calloc((size_t)model->n_rng, sizeof *d->rng);
   d->pois_next = calloc((size_t)model->n_rng, sizeof *d->pois_next);
   d->pois_count = calloc((size_t)model->n_rng, sizeof *d->pois_count);
+  d->pois_cal = calloc((size_t)model->total_pois_words + 1, sizeof *d->pois_cal);
   d->pending = calloc(cap, sizeof *d->pending);
   d->scratch = calloc(cap, sizeof *d->scratch);
   d->frame_target = calloc(cap, sizeof *d->frame_target);
@@ -48,7 +49,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->hits = calloc(2 * n, sizeof *d->hits);
   d->hit_list = calloc(2 * n, sizeof *d->hit_list);
   if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->inbox || !d->cal || !d->spikes ||
-      !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pending || !d->scratch ||
+      !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pois_cal || !d->pending || !d->scratch ||
       !d->frame_target || !d->dc_next || !d->hits || !d->hit_list) {
     gf_data_free(d);
     return GF_ERR_NOMEM;
@@ -84,6 +85,7 @@ void gf_data_free(gf_data *d) {
   free(d->rng);
   free(d->pois_next);
   free(d->pois_count);
+  free(d->pois_cal);
   free(d->pending);
   free(d->scratch);
   free(d->frame_target);
@@ -487,7 +489,7 @@ static void walk(const gf_model *m, gf_data *d, io *s) {
       d->n_active[p] = count;
       d->n_spikes[p] = 0;
     }
-    gf_poisson_minimum(m, d);
+    gf_poisson_plan(m, d);
     gf_derived_rebuild(m, d);
   }
 }

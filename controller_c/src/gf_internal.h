@@ -84,6 +84,8 @@ typedef struct gf_poisson {
   double log_p_zero; /* its logarithm (geometric gaps) */
   double lambda;
   int rng_off;       /* first stream in gf_data.rng */
+  int n_words;       /* words of one calendar row (a bit per source) */
+  int cal_off;       /* offset of its GF_CALENDAR calendar rows in gf_data.pois_cal */
 } gf_poisson;
 
 struct gf_model {
@@ -95,6 +97,7 @@ struct gf_model {
   gf_proj proj[GF_MAX_PROJ];
   int n_poisson;
   gf_poisson poisson[GF_MAX_POISSON];
+  int total_pois_words;
   int n_rng;
   /* sparse rows: for projection p and local source i the synapses are
    * syn_tgt/syn_w[row_start[p.row_off + i] .. row_start[p.row_off + i + 1]) */
@@ -177,7 +180,8 @@ struct gf_data {
   gf_rng *rng; /* model.n_rng streams: one per Poisson source, then the mode N subsampling stream */
   int64_t *pois_next; /* per source: iteration of its next spike */
   int32_t *pois_count;
-  int64_t pois_min[GF_MAX_POISSON]; /* earliest next spike per group (derived, rebuilt on load) */
+  uint64_t *pois_cal; /* per group and step (mod GF_CALENDAR): the sources to look at then, each at its next spike or,
+                         when that is further ahead, at the latest row (derived, rebuilt on load) */
   /* input queue */
   gf_pending *pending, *scratch;
   size_t n_pending, head;
@@ -223,8 +227,8 @@ double gf_propagator_21(double tau_syn, double tau_m, double c_m, double h);
 /* The multi-step propagators and response peaks of a population. */
 void gf_pop_tables(gf_pop *p);
 
-/* Recompute the earliest next spike of every Poisson group. */
-void gf_poisson_minimum(const gf_model *m, gf_data *d);
+/* Rebuild the Poisson calendar from every source's next spike. */
+void gf_poisson_plan(const gf_model *m, gf_data *d);
 /* Draw every Poisson source's first spike (after seeding). */
 void gf_poisson_start(const gf_model *m, gf_data *d);
 

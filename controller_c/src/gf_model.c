@@ -181,6 +181,9 @@ static void add_poisson(gf_model *m, int tgt_pop, double rate_hz, double w) {
   s->p_zero = exp(-s->lambda);
   s->log_p_zero = -s->lambda;
   s->rng_off = m->n_rng;
+  s->n_words = (s->n + 63) / 64;
+  s->cal_off = m->total_pois_words;
+  m->total_pois_words += GF_CALENDAR * s->n_words;
   m->n_rng += s->n;
   m->n_syn_table += s->n;
 }

@@ -782,14 +782,18 @@ static int32_t poisson_count(const gf_poisson *ps, gf_rng *rng) {
   return k;
 }
 
-void gf_poisson_minimum(const gf_model *m, gf_data *d) {
-  for (int s = 0; s < m->n_poisson; ++s) {
-    d->pois_min[s] = GF_FOREVER;
-    for (int i = 0; i < m->poisson[s].n; ++i) {
-      const int64_t t = d->pois_next[m->poisson[s].rng_off + i];
-      if (t < d->pois_min[s]) d->pois_min[s] = t;
-    }
-  }
+/* Put source i of group ps in the calendar row of its next spike, or of the step GF_CALENDAR - 1 after `now` when the
+ * spike is further ahead (it is looked at again there). */
+static inline void poisson_plan(const gf_poisson *ps, gf_data *d, int i, int64_t now) {
+  const int64_t next = d->pois_next[ps->rng_off + i], at = next - now < GF_CALENDAR ? next : now + GF_CALENDAR - 1;
+  d->pois_cal[ps->cal_off + (size_t)((uint64_t)at % GF_CALENDAR) * (size_t)ps->n_words + (size_t)(i >> 6)] |=
+      1ULL << (i & 63);
+}
+
+void gf_poisson_plan(const gf_model *m, gf_data *d) {
+  memset(d->pois_cal, 0, (size_t)m->total_pois_words * sizeof *d->pois_cal);
+  for (int s = 0; s < m->n_poisson; ++s)
+    for (int i = 0; i < m->poisson[s].n; ++i) poisson_plan(&m->poisson[s], d, i, d->step);
 }
 
 void gf_poisson_start(const gf_model *m, gf_data *d) {
@@ -801,7 +805,7 @@ void gf_poisson_start(const gf_model *m, gf_data *d) {
       d->pois_count[ps->rng_off + i] = poisson_count(ps, rng);
     }
   }
-  gf_poisson_minimum(m, d);
+  gf_poisson_plan(m, d);
 }
 
 static void route(const gf_model *m, gf_data *d) {
@@ -830,19 +834,23 @@ static void route(const gf_model *m, gf_data *d) {
   }
   for (int s = 0; s < m->n_poisson; ++s) {
     const gf_poisson *ps = &m->poisson[s];
-    if (n < d->pois_min[s]) continue; /* no source of this group fires yet */
-    int64_t next_min = GF_FOREVER;
-    for (int i = 0; i < ps->n; ++i) {
-      const int idx = ps->rng_off + i;
-      if (d->pois_next[idx] == n) {
-        deliver(m, d, ps->tgt_first + i, ps->weight * (double)d->pois_count[idx], n + 1);
-        gf_rng *rng = &d->rng[idx];
-        d->pois_next[idx] = n + 1 + poisson_gap(ps, rng);
-        d->pois_count[idx] = poisson_count(ps, rng);
+    uint64_t *row = d->pois_cal + ps->cal_off + (size_t)((uint64_t)n % GF_CALENDAR) * (size_t)ps->n_words;
+    for (int wi = 0; wi < ps->n_words; ++wi) {
+      uint64_t bits = row[wi];
+      row[wi] = 0;
+      while (bits) {
+        const int i = wi * 64 + ctz64(bits);
+        bits &= bits - 1;
+        const int idx = ps->rng_off + i;
+        if (d->pois_next[idx] == n) {
+          deliver(m, d, ps->tgt_first + i, ps->weight * (double)d->pois_count[idx], n + 1);
+          gf_rng *rng = &d->rng[idx];
+          d->pois_next[idx] = n + 1 + poisson_gap(ps, rng);
+          d->pois_count[idx] = poisson_count(ps, rng);
+        }
+        poisson_plan(ps, d, i, n);
       }
-      if (d->pois_next[idx] < next_min) next_min = d->pois_next[idx];
     }
-    d->pois_min[s] = next_min;
   }
 }
 
