@@ -157,7 +157,7 @@ struct gf_data {
   uint64_t *active; /* bit set: neuron has its own state; clear: it follows the reference */
   uint64_t *awake;  /* among the active: updated at every step; clear: asleep, state valid at `since` */
   int64_t *since;
-  uint8_t *quiet;   /* stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
+  uint8_t *quiet;   /* iaf: stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
   int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
   uint8_t *plan;     /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */

@@ -641,7 +641,6 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       }
       const double itp = it;
       const double in_it = d->buf[g], in_fac = d->buf[n + g];
-      const int had_input = (in_it != 0) | (in_fac != 0);
       it = it * p->p11ex + in_it;
       fac = fac * p->p11in + in_fac;
       d->buf[g] = 0;
@@ -665,9 +664,9 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       d->iin[g] = fac;
       d->m[g] = gain;
       d->itp[g] = itp;
-      /* asleep only when no gain step is due (the trigger current is not rising) */
-      d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
-      if (!p->always_step && it <= itp && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref))
+      /* asleep only when no gain step is due (the trigger current is not rising); a TDE's inputs are rare enough
+       * that it tries to sleep right after one */
+      if (!p->always_step && it <= itp)
         settle(m, d, p, kind, awake, b, g, u, it, fac, gain, r, 0);
     }
   }

@@ -238,7 +238,7 @@ static void extreme_time_constants(void) {
 }
 
 /* A state image with one range-checked value out of range is refused with a message naming the value's byte, and
- * leaves the network it was loaded into unchanged. Offsets of the version 3 layout: header (16 bytes), step, then
+ * leaves the network it was loaded into unchanged. Offsets of the version 4 layout: header (16 bytes), step, then
  * population 0's sections of `size` entries each: u, iex, iin, m, itp, i0 (8 bytes), r (4), buf of both channels,
  * since, wake_at (8), quiet, plan (1). The last neuron of the section is changed. */
 static void state_image_fields(void) {
