@@ -55,7 +55,7 @@ typedef struct gf_pop {
   double e11ex_ref; /* the trigger current's decay over the refractory period (as e_pow computes it) */
   int fold_span; /* iterations over which an inhibitory input is propagated back to a sleeper's stored state (absorb):
                     at most half the tables, so that its next propagation, which rebases it, stays in them, and
-                    while the back propagation amplifies by less than 20 */
+                    while the factors of the back propagation, 1 / e22 and 1 / e11in, stay below 20 */
   int refractory_sleep; /* a neuron sleeps through its refractory period (n_ref + 1 < GF_WHEEL) */
   int always_step;      /* no followers, no sleeping: stepwise, or rest is not quiet (V_th <= E_L) */
   int n_words;  /* words of the active bitmap */

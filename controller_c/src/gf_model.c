@@ -2,6 +2,7 @@
  * tables as index formulas (spec 3.2 for the NEST network, 5 for the SpiNNaker network). */
 #include "gf_internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -467,15 +468,21 @@ static double response_peak(double tau_syn, double tau_m, double c_m) {
 }
 
 /* The least current i with e22[k] * u_reset + q21ex[k] * i >= theta, rounded as the membrane value after k free
- * iterations is (next_crossing), so that comparing a current with it decides that inequality exactly. */
+ * iterations is (next_crossing), so that comparing a current with it decides that inequality exactly. The rounded
+ * value only grows with i: the quotient brackets it, then bisection on the doubles. */
 static double least_current(const gf_pop *p, int k) {
-  const double a = p->e22[k] * p->u_reset, q = p->q21ex[k];
-  if (!(q > 0) || !isfinite(a)) return INFINITY;
-  double i = (p->theta - a) / q;
-  if (!isfinite(i)) return INFINITY;
-  while (a + q * i < p->theta) i = nextafter(i, INFINITY);
-  for (double below = nextafter(i, -INFINITY); a + q * below >= p->theta; below = nextafter(i, -INFINITY)) i = below;
-  return i;
+  const double a = p->e22[k] * p->u_reset, q = p->q21ex[k], guess = (p->theta - a) / q;
+  if (!(q > 0) || !isfinite(guess)) return INFINITY;
+  double hi = guess, lo = guess;
+  for (double stride = fabs(guess) * 1e-9 + DBL_MIN; !(a + q * hi >= p->theta); stride *= 2)
+    if (!isfinite(hi += stride)) return INFINITY;
+  for (double stride = fabs(guess) * 1e-9 + DBL_MIN; a + q * lo >= p->theta; stride *= 2)
+    if (!isfinite(lo -= stride)) return -INFINITY;
+  for (double mid = lo + (hi - lo) / 2; mid > lo && mid < hi; mid = lo + (hi - lo) / 2) {
+    if (a + q * mid >= p->theta) hi = mid;
+    else lo = mid;
+  }
+  return hi;
 }
 
 void gf_pop_tables(gf_pop *p) {

@@ -9,9 +9,10 @@
  *
  * Sleeping, exact in arithmetic (not bit for bit): an individual is not updated while, without new
  * input, it either cannot reach threshold at all, is refractory, or will first reach it at a step known
- * in closed form (next_crossing); a 64-slot wheel wakes it at that step. Its state stays valid at step
- * `since` and is advanced with multi-step propagators when an input, a broadcast, the wheel or a probe
- * needs it. `stepwise` = 1 turns followers and sleeping off (the reference path).
+ * in closed form (next_crossing); a 64-slot wheel wakes it at that step (a TDE's planned spike: its
+ * population's 256-step spike calendar). Its state stays valid at step `since` and is advanced with multi-step
+ * propagators when an input, a broadcast, the wheel or a probe needs it. `stepwise` = 1 turns followers and
+ * sleeping off (the reference path).
  */
 #include "gf_internal.h"
 
