@@ -31,6 +31,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->quiet = calloc(n, 1);
   d->wake_at = calloc(n, sizeof *d->wake_at);
   d->wheel = calloc((size_t)GF_WHEEL * (size_t)model->total_words, sizeof *d->wheel);
+  d->wheel_used = calloc((size_t)GF_WHEEL * (size_t)model->used_words, sizeof *d->wheel_used);
   d->plan = calloc(n, 1);
   d->firing = calloc((size_t)model->total_words, sizeof *d->firing);
   d->inbox = calloc((size_t)model->total_words, sizeof *d->inbox);
@@ -48,7 +49,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->dc_next = calloc(n, 1);
   d->hits = calloc(2 * n, sizeof *d->hits);
   d->hit_list = calloc(2 * n, sizeof *d->hit_list);
-  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->plan || !d->firing || !d->inbox || !d->cal || !d->spikes ||
+  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->wheel_used || !d->plan || !d->firing || !d->inbox || !d->cal || !d->spikes ||
       !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pois_cal || !d->pending || !d->scratch ||
       !d->frame_target || !d->dc_next || !d->hits || !d->hit_list) {
     gf_data_free(d);
@@ -75,6 +76,7 @@ void gf_data_free(gf_data *d) {
   free(d->quiet);
   free(d->wake_at);
   free(d->wheel);
+  free(d->wheel_used);
   free(d->plan);
   free(d->firing);
   free(d->inbox);
@@ -113,6 +115,7 @@ void gf_reset(const gf_model *model, gf_data *d) {
   memset(d->quiet, 0, n);
   for (size_t i = 0; i < n; ++i) d->wake_at[i] = GF_FOREVER;
   memset(d->wheel, 0, (size_t)GF_WHEEL * (size_t)model->total_words * sizeof *d->wheel);
+  memset(d->wheel_used, 0, (size_t)GF_WHEEL * (size_t)model->used_words * sizeof *d->wheel_used);
   memset(d->wheel_n, 0, sizeof d->wheel_n);
   memset(d->plan, 0, n);
   memset(d->firing, 0, (size_t)model->total_words * sizeof *d->firing);

@@ -112,6 +112,8 @@ struct gf_model {
   int cam_width, cam_height;
   int32_t *pixel_target; /* per pixel and polarity: global SPTC neuron (index 2*(y*w+x)+pol) */
   uint8_t *pop_of;       /* population of each neuron */
+  uint8_t *word_pop;     /* population of each bitmap word (total_words) */
+  int used_words;        /* words of a bitmap over the bitmap words (a wheel slot's summary) */
   int dvs_delay;
   int dc_window, dc_cap;
   double dc_amplitude;
@@ -160,6 +162,7 @@ struct gf_data {
   uint8_t *quiet;   /* iaf: stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
   int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
+  uint64_t *wheel_used; /* [GF_WHEEL][used_words]: the words of each slot that may hold entries (derived) */
   uint8_t *plan;     /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */
   uint64_t *cal;     /* per TDE population and step (mod GF_CALENDAR): its sleepers of plan FIRE that fire then
                         (derived from plan and wake_at; rebuilt on load) */

@@ -410,6 +410,13 @@ gf_status gf_model_create(const gf_config *cfg, gf_model **model, char *msg, siz
     return GF_ERR_NOMEM;
   }
   for (int p = 0; p < m->n_pops; ++p) memset(m->pop_of + m->pop[p].offset, p, (size_t)m->pop[p].size);
+  m->word_pop = malloc((size_t)m->total_words);
+  if (!m->word_pop) {
+    gf_model_free(m);
+    return GF_ERR_NOMEM;
+  }
+  for (int p = 0; p < m->n_pops; ++p) memset(m->word_pop + m->pop[p].word_off, p, (size_t)m->pop[p].n_words);
+  m->used_words = (m->total_words + 63) / 64;
   const double *v = m->par;
   m->dvs_delay = steps_of(v[P_DVS_DELAY]);
   m->dc_window = steps_of(v[P_DC_WINDOW]);
@@ -445,6 +452,7 @@ void gf_model_free(gf_model *model) {
   free(model->syn_w);
   free(model->pixel_target);
   free(model->pop_of);
+  free(model->word_pop);
   free(model);
 }
 

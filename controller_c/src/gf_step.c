@@ -127,6 +127,11 @@ static inline int asleep_for_good(const gf_data *d, size_t wi, uint64_t bit, int
 void gf_derived_rebuild(const gf_model *m, gf_data *d) {
   memset(d->cal, 0, (size_t)m->total_cal_words * sizeof *d->cal);
   memset(d->inbox, 0, (size_t)m->total_words * sizeof *d->inbox);
+  memset(d->wheel_used, 0, (size_t)GF_WHEEL * (size_t)m->used_words * sizeof *d->wheel_used);
+  for (int s = 0; s < GF_WHEEL; ++s)
+    for (int w = 0; w < m->total_words; ++w)
+      if (d->wheel[(size_t)s * (size_t)m->total_words + (size_t)w])
+        d->wheel_used[(size_t)s * (size_t)m->used_words + (size_t)(w >> 6)] |= 1ULL << (w & 63);
   for (int pi = 0; pi < m->n_pops; ++pi) {
     const gf_pop *p = &m->pop[pi];
     for (int j = 0; j < p->size; ++j) {
@@ -172,35 +177,35 @@ static inline void sleep_until(const gf_model *m, gf_data *d, const gf_pop *p, u
   d->since[g] = d->step + 1;
   d->wake_at[g] = wake_at;
   if (wake_at != GF_FOREVER) {
-    const int j = g - p->offset;
-    d->wheel[wheel_slot(wake_at) * (size_t)m->total_words + (size_t)(p->word_off + (j >> 6))] |= 1ULL << (j & 63);
+    const int j = g - p->offset, w = p->word_off + (j >> 6);
+    d->wheel[wheel_slot(wake_at) * (size_t)m->total_words + (size_t)w] |= 1ULL << (j & 63);
+    d->wheel_used[wheel_slot(wake_at) * (size_t)m->used_words + (size_t)(w >> 6)] |= 1ULL << (w & 63);
     d->wheel_n[wheel_slot(wake_at)]++;
   }
 }
 
-/* The sleepers of population pi scheduled for this step; returns the entries kept for a later turn. */
-static GF_INLINE int32_t wake_scheduled_pop(const gf_model *m, gf_data *d, int pi, gf_kind kind, uint64_t *slot) {
+/* The sleepers of word wi of population pi scheduled for this step; returns the entries kept for a later turn. */
+static GF_INLINE int32_t wake_scheduled_word(const gf_model *m, gf_data *d, int pi, gf_kind kind, uint64_t *slot,
+                                             int wi) {
   const int64_t n = d->step;
   int32_t kept = 0;
   const gf_pop *p = &m->pop[pi];
-  {
-    for (int wi = 0; wi < p->n_words; ++wi) {
-      uint64_t bits = slot[p->word_off + wi];
-      while (bits) {
-        const int b = ctz64(bits);
-        bits &= bits - 1;
-        const int32_t g = p->offset + wi * 64 + b;
-        const int asleep = !((d->awake[p->word_off + wi] >> b) & 1) && ((d->active[p->word_off + wi] >> b) & 1);
-        if (asleep && d->wake_at[g] == n && !(kind != GF_KIND_IAF && d->plan[g] == GF_PLAN_FIRE)) {
-          if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
-          else wake_kind(m, d, pi, kind, g, n);
-        } else if (asleep && d->wake_at[g] > n && d->wake_at[g] != GF_FOREVER && wheel_slot(d->wake_at[g]) == wheel_slot(n)) {
-          ++kept;
-          continue; /* scheduled for a later turn of the wheel */
-        }
-        slot[p->word_off + wi] &= ~(1ULL << b);
-      }
+  uint64_t bits = slot[p->word_off + wi];
+  while (bits) {
+    const int b = ctz64(bits);
+    bits &= bits - 1;
+    const int32_t g = p->offset + wi * 64 + b;
+    const int asleep = !((d->awake[p->word_off + wi] >> b) & 1) && ((d->active[p->word_off + wi] >> b) & 1);
+    /* a TDE of plan FIRE fires from the calendar: a wheel entry left from an earlier sleep is stale */
+    if (asleep && d->wake_at[g] == n && !(kind != GF_KIND_IAF && d->plan[g] == GF_PLAN_FIRE)) {
+      if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
+      else wake_kind(m, d, pi, kind, g, n);
+    } else if (asleep && d->wake_at[g] > n && d->wake_at[g] != GF_FOREVER &&
+               wheel_slot(d->wake_at[g]) == wheel_slot(n)) {
+      ++kept;
+      continue; /* scheduled for a later turn of the wheel */
     }
+    slot[p->word_off + wi] &= ~(1ULL << b);
   }
   return kept;
 }
@@ -211,13 +216,17 @@ static void wake_scheduled(const gf_model *m, gf_data *d) {
   if (d->wheel_n[wheel_slot(n)] == 0) return;
   int32_t kept = 0;
   uint64_t *slot = d->wheel + wheel_slot(n) * (size_t)m->total_words;
-  for (int pi = 0; pi < m->n_pops; ++pi) {
-    switch (m->pop[pi].kind) {
-    case GF_KIND_IAF: kept += wake_scheduled_pop(m, d, pi, GF_KIND_IAF, slot); break;
-    case GF_KIND_TDE_NEST: kept += wake_scheduled_pop(m, d, pi, GF_KIND_TDE_NEST, slot); break;
-    case GF_KIND_TDE_SPINN: kept += wake_scheduled_pop(m, d, pi, GF_KIND_TDE_SPINN, slot); break;
+  uint64_t *used = d->wheel_used + wheel_slot(n) * (size_t)m->used_words;
+  for (int ui = 0; ui < m->used_words; ++ui)
+    for (uint64_t words = used[ui]; words; words &= words - 1) {
+      const int w = ui * 64 + ctz64(words), pi = m->word_pop[w], wi = w - m->pop[pi].word_off;
+      switch (m->pop[pi].kind) {
+      case GF_KIND_IAF: kept += wake_scheduled_word(m, d, pi, GF_KIND_IAF, slot, wi); break;
+      case GF_KIND_TDE_NEST: kept += wake_scheduled_word(m, d, pi, GF_KIND_TDE_NEST, slot, wi); break;
+      case GF_KIND_TDE_SPINN: kept += wake_scheduled_word(m, d, pi, GF_KIND_TDE_SPINN, slot, wi); break;
+      }
+      if (!slot[w]) used[ui] &= ~(1ULL << (w & 63));
     }
-  }
   d->wheel_n[wheel_slot(n)] = kept;
 }
 
