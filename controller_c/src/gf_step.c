@@ -349,14 +349,19 @@ check_gain:
   return GF_FIRES_AT;
 }
 
-/* A TDE individual, after its update of the current step, sleeps until its spike `fire` + 1 iterations ahead (less
- * than GF_CALENDAR - 1): off the wheel, the spike in its population's calendar. */
-static inline void plan_spike(gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g, int64_t fire) {
-  *awake &= ~(1ULL << b);
+/* A TDE sleeper's state, stored after the current step, is valid from the next one; its spike `fire` + 1 iterations
+ * ahead (less than GF_CALENDAR - 1) goes into its population's calendar. */
+static inline void calendar_spike(gf_data *d, const gf_pop *p, int32_t g, int64_t fire) {
   d->since[g] = d->step + 1;
   d->wake_at[g] = d->step + 1 + fire;
-  d->plan[g] = GF_PLAN_FIRE;
   *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << ((g - p->offset) & 63);
+}
+
+/* A TDE individual, after its update of the current step, sleeps until its planned spike (off the wheel). */
+static inline void plan_spike(gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g, int64_t fire) {
+  *awake &= ~(1ULL << b);
+  d->plan[g] = GF_PLAN_FIRE;
+  calendar_spike(d, p, g, fire);
 }
 
 /* From the reset potential with current i_h > 0 at the first free iteration: the first free iteration at which the
@@ -468,9 +473,7 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
     const int64_t free_k = i_h > 0 ? reset_crossing(p, i_h, hint) : 0, fire = p->n_ref + free_k - 1;
     if (free_k && fire >= 1 && fire < GF_CALENDAR - 1 &&
         iex * e_pow(p->e11ex, p->tau_ex, fire) >= p->gain_reset) { /* the gain still holds then */
-      d->since[g] = d->step + 1; /* asleep on, plan FIRE */
-      d->wake_at[g] = d->step + 1 + fire;
-      *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << b;
+      calendar_spike(d, p, g, fire); /* asleep on, plan FIRE */
       return;
     }
   }
