@@ -68,7 +68,7 @@ gf_status __wrap_gf_model_create(const gf_config *cfg, gf_model **model, char *m
       __real_gf_model_free(victim->model);
     }
     gf_model *m = *model;
-    const void *arrays[] = {m->row_start, m->syn_tgt, m->syn_w, m->pixel_target, m->pop_of};
+    const void *arrays[] = {m->row_start, m->syn_tgt, m->syn_w, m->pixel_target, m->pop_of, m->word_pop};
     for (size_t a = 0; a < sizeof arrays / sizeof arrays[0]; a++)
       if (arrays[a]) __lsan_ignore_object(arrays[a]);
     victim->cfg = *cfg;
