@@ -17,22 +17,16 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
     slots += model->pop[p].history;
   }
   d->hist_slots = slots;
-  d->u = calloc(n, sizeof *d->u);
-  d->iex = calloc(n, sizeof *d->iex);
-  d->iin = calloc(n, sizeof *d->iin);
-  d->m = calloc(n, sizeof *d->m);
-  d->itp = calloc(n, sizeof *d->itp);
+  /* cells on cache-line boundaries (64 bytes spare; aligned_alloc is missing from some C libraries) */
+  d->cell_block = calloc(n + 1, sizeof *d->cell);
+  if (d->cell_block)
+    d->cell = (gf_cell *)((uint8_t *)d->cell_block + (GF_LINE - (uintptr_t)d->cell_block % GF_LINE) % GF_LINE);
   d->i0 = calloc(n, sizeof *d->i0);
-  d->r = calloc(n, sizeof *d->r);
   d->buf = calloc(2 * n, sizeof *d->buf);
   d->active = calloc((size_t)model->total_words, sizeof *d->active);
   d->awake = calloc((size_t)model->total_words, sizeof *d->awake);
-  d->since = calloc(n, sizeof *d->since);
-  d->quiet = calloc(n, 1);
-  d->wake_at = calloc(n, sizeof *d->wake_at);
   d->wheel = calloc((size_t)GF_WHEEL * (size_t)model->total_words, sizeof *d->wheel);
   d->wheel_used = calloc((size_t)GF_WHEEL * (size_t)model->used_words, sizeof *d->wheel_used);
-  d->plan = calloc(n, 1);
   d->firing = calloc((size_t)model->total_words, sizeof *d->firing);
   d->inbox = calloc((size_t)model->total_words, sizeof *d->inbox);
   d->cal = calloc((size_t)model->total_cal_words + 1, sizeof *d->cal);
@@ -49,7 +43,7 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
   d->dc_next = calloc(n, 1);
   d->hits = calloc(2 * n, sizeof *d->hits);
   d->hit_list = calloc(2 * n, sizeof *d->hit_list);
-  if (!d->u || !d->iex || !d->iin || !d->m || !d->itp || !d->i0 || !d->r || !d->buf || !d->active || !d->awake || !d->since || !d->quiet || !d->wake_at || !d->wheel || !d->wheel_used || !d->plan || !d->firing || !d->inbox || !d->cal || !d->spikes ||
+  if (!d->cell || !d->i0 || !d->buf || !d->active || !d->awake || !d->wheel || !d->wheel_used || !d->firing || !d->inbox || !d->cal || !d->spikes ||
       !d->hist_idx || !d->hist_n || !d->rng || !d->pois_next || !d->pois_count || !d->pois_cal || !d->pending || !d->scratch ||
       !d->frame_target || !d->dc_next || !d->hits || !d->hit_list) {
     gf_data_free(d);
@@ -62,22 +56,13 @@ gf_status gf_data_create(const gf_model *model, gf_data **data) {
 
 void gf_data_free(gf_data *d) {
   if (!d) return;
-  free(d->u);
-  free(d->iex);
-  free(d->iin);
-  free(d->m);
-  free(d->itp);
+  free(d->cell_block);
   free(d->i0);
-  free(d->r);
   free(d->buf);
   free(d->active);
   free(d->awake);
-  free(d->since);
-  free(d->quiet);
-  free(d->wake_at);
   free(d->wheel);
   free(d->wheel_used);
-  free(d->plan);
   free(d->firing);
   free(d->inbox);
   free(d->cal);
@@ -101,23 +86,14 @@ void gf_reset(const gf_model *model, gf_data *d) {
   if (!model || !d) return;
   const size_t n = (size_t)model->n_neurons;
   d->step = 0;
-  memset(d->u, 0, n * sizeof *d->u);
-  memset(d->iex, 0, n * sizeof *d->iex);
-  memset(d->iin, 0, n * sizeof *d->iin);
-  memset(d->m, 0, n * sizeof *d->m);
-  memset(d->itp, 0, n * sizeof *d->itp);
+  for (size_t i = 0; i < n; ++i) d->cell[i] = (gf_cell){.wake_at = GF_FOREVER};
   memset(d->i0, 0, n * sizeof *d->i0);
-  memset(d->r, 0, n * sizeof *d->r);
   memset(d->buf, 0, 2 * n * sizeof *d->buf);
   memset(d->active, 0, (size_t)model->total_words * sizeof *d->active);
   memset(d->awake, 0, (size_t)model->total_words * sizeof *d->awake);
-  memset(d->since, 0, n * sizeof *d->since);
-  memset(d->quiet, 0, n);
-  for (size_t i = 0; i < n; ++i) d->wake_at[i] = GF_FOREVER;
   memset(d->wheel, 0, (size_t)GF_WHEEL * (size_t)model->total_words * sizeof *d->wheel);
   memset(d->wheel_used, 0, (size_t)GF_WHEEL * (size_t)model->used_words * sizeof *d->wheel_used);
   memset(d->wheel_n, 0, sizeof d->wheel_n);
-  memset(d->plan, 0, n);
   memset(d->firing, 0, (size_t)model->total_words * sizeof *d->firing);
   memset(d->inbox, 0, (size_t)model->total_words * sizeof *d->inbox);
   memset(d->cal, 0, (size_t)model->total_cal_words * sizeof *d->cal);
@@ -138,7 +114,7 @@ void gf_reset(const gf_model *model, gf_data *d) {
         const int g = model->pop[p].offset + j;
         d->active[model->pop[p].word_off + j / 64] |= 1ULL << (j % 64);
         d->awake[model->pop[p].word_off + j / 64] |= 1ULL << (j % 64);
-        d->u[g] = model->pop[p].u_init;
+        d->cell[g].u = model->pop[p].u_init;
       }
       d->n_active[p] = model->pop[p].size;
     }
@@ -237,11 +213,25 @@ static void host_set(uint8_t *p, uint64_t v, size_t width) {
   }
 }
 
+/* On a little-endian host: `count` values of `width` bytes from `src` to `dst`, `src_step` and `dst_step` bytes
+ * apart; the copies of constant width compile to single moves (the neuron fields are strided in memory). */
+static void copy_le(uint8_t *dst, size_t dst_step, const uint8_t *src, size_t src_step, size_t count, size_t width) {
+  if (src_step == width && dst_step == width) {
+    memcpy(dst, src, count * width);
+    return;
+  }
+  for (size_t i = 0; i < count; ++i, dst += dst_step, src += src_step) {
+    if (width == 8) memcpy(dst, src, 8);
+    else if (width == 4) memcpy(dst, src, 4);
+    else memcpy(dst, src, width);
+  }
+}
+
 /* `count` values of `width` bytes, `stride` bytes apart in memory from `mem`, to consecutive little-endian image
  * bytes at `out` (image_put) or back (image_get). */
 static void image_put(uint8_t *out, const uint8_t *mem, size_t stride, size_t count, size_t width) {
-  if (host_le && stride == width) {
-    memcpy(out, mem, count * width);
+  if (host_le) {
+    copy_le(out, width, mem, stride, count, width);
     return;
   }
   for (size_t i = 0; i < count; ++i, mem += stride, out += width) {
@@ -251,8 +241,8 @@ static void image_put(uint8_t *out, const uint8_t *mem, size_t stride, size_t co
 }
 
 static void image_get(uint8_t *mem, const uint8_t *in, size_t stride, size_t count, size_t width) {
-  if (host_le && stride == width) {
-    memcpy(mem, in, count * width);
+  if (host_le) {
+    copy_le(mem, stride, in, width, count, width);
     return;
   }
   for (size_t i = 0; i < count; ++i, mem += stride, in += width) {
@@ -390,19 +380,21 @@ static void walk_pop(const gf_model *m, gf_data *d, io *s, int p, int64_t step) 
   const gf_pop *pp = &m->pop[p];
   const size_t k = (size_t)pp->size, words = (size_t)pp->n_words, hist = (size_t)pp->history;
   const int g = pp->offset;
-  values(s, d->u + g, k, 8);
-  values(s, d->iex + g, k, 8);
-  values(s, d->iin + g, k, 8);
-  values(s, d->m + g, k, 8);
-  values(s, d->itp + g, k, 8);
+  gf_cell *c = d->cell + g;
+  const size_t cs = sizeof *c;
+  section(s, &c->u, cs, k, k, 8);
+  section(s, &c->iex, cs, k, k, 8);
+  section(s, &c->iin, cs, k, k, 8);
+  section(s, &c->m, cs, k, k, 8);
+  section(s, &c->itp, cs, k, k, 8);
   values(s, d->i0 + g, k, 8);
-  check_i32(s, values(s, d->r + g, k, 4), k, 0, pp->n_ref);
+  check_i32(s, section(s, &c->r, cs, k, k, 4), k, 0, pp->n_ref);
   values(s, d->buf + g, k, 8);
   values(s, d->buf + m->n_neurons + g, k, 8);
-  check_i64(s, values(s, d->since + g, k, 8), k, 0, step);
-  check_i64(s, values(s, d->wake_at + g, k, 8), k, step, GF_FOREVER);
-  values(s, d->quiet + g, k, 1);
-  check_u8(s, values(s, d->plan + g, k, 1), k, GF_PLAN_FIRE);
+  check_i64(s, section(s, &c->since, cs, k, k, 8), k, 0, step);
+  check_i64(s, section(s, &c->wake_at, cs, k, k, 8), k, step, GF_FOREVER);
+  section(s, &c->quiet, cs, k, k, 1);
+  check_u8(s, section(s, &c->plan, cs, k, k, 1), k, GF_PLAN_FIRE);
   const uint8_t *active = values(s, d->active + pp->word_off, words, 8);
   const uint8_t *awake = values(s, d->awake + pp->word_off, words, 8);
   if (s->pass == PASS_CHECK && awake)

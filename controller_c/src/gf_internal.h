@@ -144,12 +144,25 @@ typedef struct gf_pending {
   int32_t kind;
 } gf_pending;
 
-/* State of one neuron kind-independent; TDE kinds also use m and itp. */
+/* A neuron's state: membrane (mV above rest), excitatory and inhibitory (TDE: facilitation) currents (pA), the TDE
+ * kinds' gain and trigger current, refractory steps left; and the bookkeeping of the work skipping. */
+typedef struct gf_cell {
+  double u, iex, iin, m, itp;
+  int64_t since;   /* a sleeper's state holds at the start of this iteration */
+  int64_t wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
+  int32_t r;
+  uint8_t quiet;   /* iaf: stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
+  uint8_t plan;    /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */
+} gf_cell;
+enum { GF_LINE = 64 }; /* cache line (bytes) */
+_Static_assert(sizeof(gf_cell) == GF_LINE, "a neuron's state is one cache line");
+
 struct gf_data {
   int64_t step; /* iterations done: current time = step * h */
   /* State (per neuron) */
-  double *u, *iex, *iin, *m, *itp, *i0;
-  int32_t *r;
+  gf_cell *cell; /* one cache line per neuron: an update reads and writes most of its fields together */
+  void *cell_block; /* the allocation holding `cell` */
+  double *i0;       /* DC input (pA), apart: only stepped iaf updates read it */
   /* Buffers: next-slot accumulators, [channel * n_neurons + neuron] */
   double *buf;
   /* population reference neuron (state of every follower) and broadcast accumulators */
@@ -158,12 +171,8 @@ struct gf_data {
   double bcast[GF_MAX_POPS][2];
   uint64_t *active; /* bit set: neuron has its own state; clear: it follows the reference */
   uint64_t *awake;  /* among the active: updated at every step; clear: asleep, state valid at `since` */
-  int64_t *since;
-  uint8_t *quiet;   /* iaf: stepped updates without input in a row (sleeping is tried from GF_QUIET_STEPS on) */
-  int64_t *wake_at; /* a sleeper's scheduled wake-up iteration (end of refractoriness), or GF_FOREVER */
   uint64_t *wheel;  /* [GF_WHEEL][total_words]: neurons scheduled at iterations = slot (mod GF_WHEEL) */
   uint64_t *wheel_used; /* [GF_WHEEL][used_words]: the words of each slot that may hold entries (derived) */
-  uint8_t *plan;     /* what a sleeper does at its wake-up step (gf_plan, see gf_step.c) */
   uint64_t *cal;     /* per TDE population and step (mod GF_CALENDAR): its sleepers of plan FIRE that fire then
                         (derived from plan and wake_at; rebuilt on load) */
   uint64_t *firing;  /* [total_words]: iaf sleepers of GF_PLAN_FIRE woken this step, fired by their population's

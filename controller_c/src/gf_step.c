@@ -110,8 +110,9 @@ static GF_INLINE void propagate(const gf_pop *p, gf_kind kind, double *u, double
 
 void gf_sleeper_state(const gf_pop *p, const gf_data *d, int32_t g, int64_t at, double *u, double *iex, double *iin,
                       double *gain, double *itp, int32_t *r) {
-  *u = d->u[g], *iex = d->iex[g], *iin = d->iin[g], *gain = d->m[g], *itp = d->itp[g], *r = d->r[g];
-  propagate(p, p->kind, u, iex, iin, gain, itp, r, at - d->since[g]);
+  const gf_cell *c = &d->cell[g];
+  *u = c->u, *iex = c->iex, *iin = c->iin, *gain = c->m, *itp = c->itp, *r = c->r;
+  propagate(p, p->kind, u, iex, iin, gain, itp, r, at - c->since);
 }
 
 /* The calendar word of TDE neuron g (local index j) at iteration `step`: its planned spikes (see settle). */
@@ -121,7 +122,7 @@ static inline uint64_t *cal_word(const gf_pop *p, gf_data *d, int64_t step, int 
 
 /* An individual asleep for good (no wheel entry): an iaf one absorbs its inputs (absorb). */
 static inline int asleep_for_good(const gf_data *d, size_t wi, uint64_t bit, int32_t g) {
-  return (d->active[wi] & ~d->awake[wi] & bit) && d->wake_at[g] == GF_FOREVER;
+  return (d->active[wi] & ~d->awake[wi] & bit) && d->cell[g].wake_at == GF_FOREVER;
 }
 
 void gf_derived_rebuild(const gf_model *m, gf_data *d) {
@@ -136,33 +137,35 @@ void gf_derived_rebuild(const gf_model *m, gf_data *d) {
     const gf_pop *p = &m->pop[pi];
     for (int j = 0; j < p->size; ++j) {
       const int32_t g = p->offset + j;
+      gf_cell *c = &d->cell[g];
       const uint64_t bit = 1ULL << (j & 63);
       const int asleep = (d->active[p->word_off + (j >> 6)] & bit) && !(d->awake[p->word_off + (j >> 6)] & bit);
       if (p->kind == GF_KIND_IAF && asleep_for_good(d, (size_t)(p->word_off + (j >> 6)), bit, g) &&
           (d->buf[g] != 0 || d->buf[m->n_neurons + g] != 0))
         d->inbox[p->word_off + (j >> 6)] |= bit;
-      if (d->plan[g] == GF_PLAN_NONE) continue;
+      if (c->plan == GF_PLAN_NONE) continue;
       /* only what a save can hold: an asleep neuron at a crossing planned after its last update (a TDE's less than
        * GF_CALENDAR steps ahead) */
-      const int64_t ahead = d->wake_at[g] - (d->since[g] - 1);
-      const int sound = asleep && d->since[g] >= 1 && d->wake_at[g] != GF_FOREVER;
-      if (sound && p->cal_off >= 0 && ahead < GF_CALENDAR) *cal_word(p, d, d->wake_at[g], j) |= bit;
-      else if (!(sound && p->kind == GF_KIND_IAF)) d->plan[g] = GF_PLAN_NONE;
+      const int64_t ahead = c->wake_at - (c->since - 1);
+      const int sound = asleep && c->since >= 1 && c->wake_at != GF_FOREVER;
+      if (sound && p->cal_off >= 0 && ahead < GF_CALENDAR) *cal_word(p, d, c->wake_at, j) |= bit;
+      else if (!(sound && p->kind == GF_KIND_IAF)) c->plan = GF_PLAN_NONE;
     }
   }
 }
 
 static GF_INLINE void wake_kind(const gf_model *m, gf_data *d, int pi, gf_kind kind, int32_t g, int64_t at) {
+  gf_cell *c = &d->cell[g];
   const gf_pop *p = &m->pop[pi];
   const int j = g - p->offset;
-  propagate(p, kind, &d->u[g], &d->iex[g], &d->iin[g], &d->m[g], &d->itp[g], &d->r[g], at - d->since[g]);
-  if (d->plan[g] == GF_PLAN_FIRE) {
+  propagate(p, kind, &c->u, &c->iex, &c->iin, &c->m, &c->itp, &c->r, at - c->since);
+  if (c->plan == GF_PLAN_FIRE) {
     if (kind == GF_KIND_IAF) d->firing[p->word_off + (j >> 6)] &= ~(1ULL << (j & 63));
-    else *cal_word(p, d, d->wake_at[g], j) &= ~(1ULL << (j & 63));
+    else *cal_word(p, d, c->wake_at, j) &= ~(1ULL << (j & 63));
   }
-  d->plan[g] = GF_PLAN_NONE;
+  c->plan = GF_PLAN_NONE;
   d->awake[p->word_off + (j >> 6)] |= 1ULL << (j & 63);
-  d->wake_at[g] = GF_FOREVER;
+  c->wake_at = GF_FOREVER;
 }
 
 static inline void wake(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at) {
@@ -173,9 +176,10 @@ static inline void wake(const gf_model *m, gf_data *d, int pi, int32_t g, int64_
  * step wake_at (on the wheel, less than GF_WHEEL steps ahead). */
 static inline void sleep_until(const gf_model *m, gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g,
                                int64_t wake_at) {
+  gf_cell *c = &d->cell[g];
   *awake &= ~(1ULL << b);
-  d->since[g] = d->step + 1;
-  d->wake_at[g] = wake_at;
+  c->since = d->step + 1;
+  c->wake_at = wake_at;
   if (wake_at != GF_FOREVER) {
     const int j = g - p->offset, w = p->word_off + (j >> 6);
     d->wheel[wheel_slot(wake_at) * (size_t)m->total_words + (size_t)w] |= 1ULL << (j & 63);
@@ -195,13 +199,14 @@ static GF_INLINE int32_t wake_scheduled_word(const gf_model *m, gf_data *d, int 
     const int b = ctz64(bits);
     bits &= bits - 1;
     const int32_t g = p->offset + wi * 64 + b;
+    gf_cell *c = &d->cell[g];
     const int asleep = !((d->awake[p->word_off + wi] >> b) & 1) && ((d->active[p->word_off + wi] >> b) & 1);
     /* a TDE of plan FIRE fires from the calendar: a wheel entry left from an earlier sleep is stale */
-    if (asleep && d->wake_at[g] == n && !(kind != GF_KIND_IAF && d->plan[g] == GF_PLAN_FIRE)) {
-      if (d->plan[g] == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
+    if (asleep && c->wake_at == n && !(kind != GF_KIND_IAF && c->plan == GF_PLAN_FIRE)) {
+      if (c->plan == GF_PLAN_FIRE) d->firing[p->word_off + wi] |= 1ULL << b; /* fired by the update */
       else wake_kind(m, d, pi, kind, g, n);
-    } else if (asleep && d->wake_at[g] > n && d->wake_at[g] != GF_FOREVER &&
-               wheel_slot(d->wake_at[g]) == wheel_slot(n)) {
+    } else if (asleep && c->wake_at > n && c->wake_at != GF_FOREVER &&
+               wheel_slot(c->wake_at) == wheel_slot(n)) {
       ++kept;
       continue; /* scheduled for a later turn of the wheel */
     }
@@ -231,6 +236,7 @@ static void wake_scheduled(const gf_model *m, gf_data *d) {
 }
 
 static inline void materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at) {
+  gf_cell *c = &d->cell[g];
   const gf_pop *p = &m->pop[pi];
   const int j = g - p->offset;
   uint64_t *w = &d->active[p->word_off + (j >> 6)];
@@ -242,11 +248,11 @@ static inline void materialise(const gf_model *m, gf_data *d, int pi, int32_t g,
   *w |= bit;
   d->awake[p->word_off + (j >> 6)] |= bit;
   d->n_active[pi]++;
-  d->quiet[g] = 0;
-  d->u[g] = d->ref_u[pi];
-  d->iex[g] = d->ref_iex[pi];
-  d->iin[g] = d->ref_iin[pi];
-  d->r[g] = d->ref_r[pi];
+  c->quiet = 0;
+  c->u = d->ref_u[pi];
+  c->iex = d->ref_iex[pi];
+  c->iin = d->ref_iin[pi];
+  c->r = d->ref_r[pi];
 }
 
 void gf_materialise(const gf_model *m, gf_data *d, int pi, int32_t g, int64_t at) { materialise(m, d, pi, g, at); }
@@ -352,15 +358,16 @@ check_gain:
 /* A TDE sleeper's state, stored after the current step, is valid from the next one; its spike `fire` + 1 iterations
  * ahead (less than GF_CALENDAR - 1) goes into its population's calendar. */
 static inline void calendar_spike(gf_data *d, const gf_pop *p, int32_t g, int64_t fire) {
-  d->since[g] = d->step + 1;
-  d->wake_at[g] = d->step + 1 + fire;
-  *cal_word(p, d, d->wake_at[g], g - p->offset) |= 1ULL << ((g - p->offset) & 63);
+  gf_cell *c = &d->cell[g];
+  c->since = d->step + 1;
+  c->wake_at = d->step + 1 + fire;
+  *cal_word(p, d, c->wake_at, g - p->offset) |= 1ULL << ((g - p->offset) & 63);
 }
 
 /* A TDE individual, after its update of the current step, sleeps until its planned spike (off the wheel). */
 static inline void plan_spike(gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g, int64_t fire) {
   *awake &= ~(1ULL << b);
-  d->plan[g] = GF_PLAN_FIRE;
+  d->cell[g].plan = GF_PLAN_FIRE;
   calendar_spike(d, p, g, fire);
 }
 
@@ -403,7 +410,7 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
     plan_spike(d, p, awake, b, g, fire);
   } else if (res == GF_FIRES_AT) {
     if (fire >= 1) sleep_until(m, d, p, awake, b, g, d->step + 1 + (fire < GF_WHEEL - 2 ? fire : GF_WHEEL - 2));
-    if (kind == GF_KIND_IAF && fire >= 1 && fire < GF_WHEEL - 2) d->plan[g] = GF_PLAN_FIRE;
+    if (kind == GF_KIND_IAF && fire >= 1 && fire < GF_WHEEL - 2) d->cell[g].plan = GF_PLAN_FIRE;
   } else if (r == p->n_ref && p->refractory_sleep) {
     sleep_until(m, d, p, awake, b, g, d->step + p->n_ref + 1);
   }
@@ -456,20 +463,21 @@ static inline int near(double a, double b, double tol) { return fabs(a - b) <= t
  * starts there with smaller currents, so it cannot cross before the free iteration it crossed at this time. */
 static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kind kind, uint64_t *awake, int b,
                                    int32_t g) {
+  gf_cell *c = &d->cell[g];
   const gf_pop *p = &m->pop[pi];
-  const int64_t k = d->step - d->since[g]; /* iterations slept before this one */
-  const int64_t hint = d->u[g] == p->u_reset && d->r[g] == p->n_ref ? k - p->n_ref + 1 : 0;
-  const double it0 = d->iex[g];
+  const int64_t k = d->step - c->since; /* iterations slept before this one */
+  const int64_t hint = c->u == p->u_reset && c->r == p->n_ref ? k - p->n_ref + 1 : 0;
+  const double it0 = c->iex;
   if (kind == GF_KIND_IAF) d->firing[p->word_off + ((g - p->offset) >> 6)] &= ~(1ULL << b);
-  d->u[g] = p->u_reset;
-  d->r[g] = p->n_ref;
+  c->u = p->u_reset;
+  c->r = p->n_ref;
   const double iex = it0 * e_pow(p->e11ex, p->tau_ex, k + 1);
-  d->iex[g] = iex;
-  d->iin[g] *= e_pow(p->e11in, p->tau_in, k + 1);
-  if (kind != GF_KIND_IAF) d->itp[g] = it0 * e_pow(p->e11ex, p->tau_ex, k);
+  c->iex = iex;
+  c->iin *= e_pow(p->e11in, p->tau_in, k + 1);
+  if (kind != GF_KIND_IAF) c->itp = it0 * e_pow(p->e11ex, p->tau_ex, k);
   record_spike(m, d, pi, g);
   if (kind == GF_KIND_TDE_NEST) { /* driven by m * I_T alone: the next spike of its train from the table */
-    const double i_h = d->m[g] * iex * p->e11ex_ref;
+    const double i_h = c->m * iex * p->e11ex_ref;
     const int64_t free_k = i_h > 0 ? reset_crossing(p, i_h, hint) : 0, fire = p->n_ref + free_k - 1;
     if (free_k && fire >= 1 && fire < GF_CALENDAR - 1 &&
         iex * e_pow(p->e11ex, p->tau_ex, fire) >= p->gain_reset) { /* the gain still holds then */
@@ -477,9 +485,9 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
       return;
     }
   }
-  d->plan[g] = GF_PLAN_NONE;
+  c->plan = GF_PLAN_NONE;
   *awake |= 1ULL << b; /* settle puts it to sleep again (sleep_until expects an awake neuron) */
-  settle(m, d, p, kind, awake, b, g, d->u[g], iex, d->iin[g], d->m[g], d->r[g], hint);
+  settle(m, d, p, kind, awake, b, g, c->u, iex, c->iin, c->m, c->r, hint);
 }
 
 /* An iaf sleeper that cannot fire, with buffered input for this iteration: its update in closed form from the stored
@@ -490,32 +498,33 @@ static GF_INLINE void fire_planned(const gf_model *m, gf_data *d, int pi, gf_kin
  * iteration it reaches the neuron on; only over fold_span iterations. */
 static GF_INLINE void absorb(const gf_model *m, gf_data *d, const gf_pop *p, uint64_t *awake, int b, int32_t g,
                              double bex, double bin) {
+  gf_cell *c = &d->cell[g];
   const int n = m->n_neurons;
-  const int64_t k = d->step + 1 - d->since[g];
-  if (d->buf[g] + bex == 0 && d->r[g] == 0 && k <= p->fold_span) {
+  const int64_t k = d->step + 1 - c->since;
+  if (d->buf[g] + bex == 0 && c->r == 0 && k <= p->fold_span) {
     const double back = (d->buf[n + g] + bin) / p->e11in[k];
     d->buf[g] = 0;
     d->buf[n + g] = 0;
-    d->iin[g] += back;
-    d->u[g] -= p->q21in[k] * back / p->e22[k];
+    c->iin += back;
+    c->u -= p->q21in[k] * back / p->e22[k];
     return;
   }
-  double u = d->u[g], iex = d->iex[g], iin = d->iin[g], gain = 0, itp = 0;
-  int32_t r = d->r[g];
+  double u = c->u, iex = c->iex, iin = c->iin, gain = 0, itp = 0;
+  int32_t r = c->r;
   propagate(p, GF_KIND_IAF, &u, &iex, &iin, &gain, &itp, &r, k);
   const double in_ex = d->buf[g] + bex;
   iex += in_ex;
   iin += d->buf[n + g] + bin;
   d->buf[g] = 0;
   d->buf[n + g] = 0;
-  d->u[g] = u;
-  d->iex[g] = iex;
-  d->iin[g] = iin;
-  d->r[g] = r;
-  d->since[g] = d->step + 1;
+  c->u = u;
+  c->iex = iex;
+  c->iin = iin;
+  c->r = r;
+  c->since = d->step + 1;
   if (in_ex != 0) {
     *awake |= 1ULL << b; /* as after its stepped update */
-    d->quiet[g] = 0;
+    c->quiet = 0;
     settle(m, d, p, GF_KIND_IAF, awake, b, g, u, iex, iin, 0, r, 0);
   }
 }
@@ -565,19 +574,20 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
+      gf_cell *c = &d->cell[g];
       if (!((*awake >> b) & 1)) {
         if ((planned >> b) & 1) fire_planned(m, d, pi, GF_KIND_IAF, awake, b, g);
         else absorb(m, d, p, awake, b, g, bex, bin);
         continue;
       }
-      double u = d->u[g];
-      int32_t r = d->r[g];
+      double u = c->u;
+      int32_t r = c->r;
       const double i0 = d->i0[g];
       if (r == 0)
-        u = u * p->p22 + d->iex[g] * p->p21ex + d->iin[g] * p->p21in + (p->i_e + i0) * p->p20;
+        u = u * p->p22 + c->iex * p->p21ex + c->iin * p->p21in + (p->i_e + i0) * p->p20;
       else
         --r;
-      double iex = d->iex[g] * p->p11ex, iin = d->iin[g] * p->p11in;
+      double iex = c->iex * p->p11ex, iin = c->iin * p->p11in;
       const double in_ex = d->buf[g], in_in = d->buf[n + g];
       const int had_input = (in_ex != 0) | (in_in != 0) | bcast_input;
       iex += in_ex + bex;
@@ -595,13 +605,13 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
         d->n_active[pi]--;
         continue;
       }
-      d->u[g] = u;
-      d->r[g] = r;
-      d->iex[g] = iex;
-      d->iin[g] = iin;
-      d->quiet[g] = had_input ? 0 : (uint8_t)(d->quiet[g] < 255 ? d->quiet[g] + 1 : 255);
+      c->u = u;
+      c->r = r;
+      c->iex = iex;
+      c->iin = iin;
+      c->quiet = had_input ? 0 : (uint8_t)(c->quiet < 255 ? c->quiet + 1 : 255);
       /* a neuron under frequent input is cheaper to step than to put to sleep and wake again */
-      if (can_sleep && i0 == 0 && (d->quiet[g] >= GF_QUIET_STEPS || r == p->n_ref))
+      if (can_sleep && i0 == 0 && (c->quiet >= GF_QUIET_STEPS || r == p->n_ref))
         settle(m, d, p, GF_KIND_IAF, awake, b, g, u, iex, iin, 0, r, 0);
     }
   }
@@ -627,14 +637,15 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
       const int b = ctz64(bits);
       bits &= bits - 1;
       const int32_t g = p->offset + wi * 64 + b;
+      gf_cell *c = &d->cell[g];
       if (!((*awake >> b) & 1)) {
         fire_planned(m, d, pi, kind, awake, b, g);
         continue;
       }
-      double u = d->u[g], it = d->iex[g], fac = d->iin[g], gain = d->m[g];
-      int32_t r = d->r[g];
+      double u = c->u, it = c->iex, fac = c->iin, gain = c->m;
+      int32_t r = c->r;
       if (!spinn) {
-        if (it > d->itp[g])
+        if (it > c->itp)
           gain += fac;
         else if (it < p->gain_reset)
           gain = 0;
@@ -643,7 +654,7 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
         else
           --r;
       } else {
-        if (gain == 0 && it >= p->gain_reset && d->itp[g] < p->gain_reset)
+        if (gain == 0 && it >= p->gain_reset && c->itp < p->gain_reset)
           gain = fac;
         else if (it < p->gain_reset)
           gain = 0;
@@ -668,15 +679,15 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
         *word &= ~(1ULL << b);
         *awake &= ~(1ULL << b);
         d->n_active[pi]--;
-        d->u[g] = d->iex[g] = d->iin[g] = d->m[g] = d->itp[g] = 0;
+        c->u = c->iex = c->iin = c->m = c->itp = 0;
         continue;
       }
-      d->u[g] = u;
-      d->r[g] = r;
-      d->iex[g] = it;
-      d->iin[g] = fac;
-      d->m[g] = gain;
-      d->itp[g] = itp;
+      c->u = u;
+      c->r = r;
+      c->iex = it;
+      c->iin = fac;
+      c->m = gain;
+      c->itp = itp;
       /* asleep only when no gain step is due (the trigger current is not rising); a TDE's inputs are rare enough
        * that it tries to sleep right after one */
       if (!p->always_step && it <= itp)
@@ -700,7 +711,7 @@ static void broadcast_to_sleepers(const gf_model *m, gf_data *d, int pi) {
       const int b = ctz64(sleeping);
       sleeping &= sleeping - 1;
       const int32_t g = p->offset + wi * 64 + b;
-      if (d->wake_at[g] == GF_FOREVER) d->inbox[p->word_off + wi] |= 1ULL << b;
+      if (d->cell[g].wake_at == GF_FOREVER) d->inbox[p->word_off + wi] |= 1ULL << b;
       else wake(m, d, pi, g, d->step);
     }
   }
@@ -1164,11 +1175,11 @@ gf_status gf_neuron(const gf_model *model, const gf_data *data, int population, 
   const int j = neuron, g = p->offset + neuron;
   const int own = (data->active[p->word_off + (j >> 6)] >> (j & 63)) & 1;
   const int awake = (data->awake[p->word_off + (j >> 6)] >> (j & 63)) & 1;
-  double u = own ? data->u[g] : data->ref_u[population];
-  double iex = own ? data->iex[g] : data->ref_iex[population];
-  double iin = own ? data->iin[g] : data->ref_iin[population];
-  double gain = own ? data->m[g] : 0, itp = own ? data->itp[g] : 0;
-  int32_t r = own ? data->r[g] : data->ref_r[population];
+  double u = own ? data->cell[g].u : data->ref_u[population];
+  double iex = own ? data->cell[g].iex : data->ref_iex[population];
+  double iin = own ? data->cell[g].iin : data->ref_iin[population];
+  double gain = own ? data->cell[g].m : 0, itp = own ? data->cell[g].itp : 0;
+  int32_t r = own ? data->cell[g].r : data->ref_r[population];
   if (own && !awake) gf_sleeper_state(p, data, g, data->step, &u, &iex, &iin, &gain, &itp, &r);
   state->v_m = p->e_l + u;
   state->i_ex = iex;
