@@ -766,10 +766,11 @@ static void route_list(const gf_model *m, gf_data *d, const gf_proj *q, const in
   const int off = m->pop[q->src].offset;
   if (q->convergent) { /* each target's sum takes the same additions as spike by spike */
     int32_t n_hit = 0;
+    const int32_t *slots = m->syn_tgt + m->row_start[q->row_off]; /* rows of one synapse each: slot of source i */
     for (int k = 0; k < count; ++k) {
-      const int i = src_global ? src_global[k] - off : src_local[k];
-      const int32_t slot = m->syn_tgt[m->row_start[q->row_off + i]];
-      if (d->hits[slot]++ == 0) d->hit_list[n_hit++] = slot;
+      const int32_t slot = slots[src_global ? src_global[k] - off : src_local[k]];
+      d->hit_list[n_hit] = slot; /* kept only at a target's first hit (no branch: the hits come in no order) */
+      n_hit += d->hits[slot]++ == 0;
     }
     for (int32_t h = 0; h < n_hit; ++h) {
       const int32_t slot = d->hit_list[h];
