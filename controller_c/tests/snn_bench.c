@@ -1,8 +1,10 @@
 /*
  * Benchmark of the SNN (NEST network, profile P, mode E, one core): simulated seconds per wall second
  * without input, with a drifting 20-degree square-wave grating at 5 Hz, and at the camera cap
- * (1000 random events per 5 ms frame). Prints `key: value` lines (read by `cosim bench snn`);
- * `rtf` is per wall second, `rtf_cpu` per CPU second of this process.
+ * (1000 random events per 5 ms frame). Prints `key: value` lines (read by `cosim bench snn`).
+ * Each scenario runs RUN_REPS times from reset, the same work each time; `rtf` is the best repetition per wall second,
+ * `rtf_median` the median one, `rtf_cpu` the best per CPU second of this process: on a shared machine whose speed
+ * changes within a second the best repetition is the one least disturbed.
  * Then the state image: median time of a save and of a load (into another instance) of the network's state after the
  * last scenario with one frame of camera events queued.
  * Usage: snn_bench [seconds_scale [scenario]]; with a scenario (empty, grating5hz, cap, state) only that one runs
@@ -86,6 +88,23 @@ static int by_value(const void *a, const void *b) {
   return (x > y) - (x < y);
 }
 
+enum { RUN_REPS = 5, STEPWISE_REPS = 3 };
+
+typedef struct repeated {
+  double best, median, best_cpu; /* simulated s per wall s (best, median repetition), per CPU s (best) */
+} repeated;
+
+static repeated run_repeated(const gf_model *m, gf_data *d, scenario sc, double seconds, int reps, long *n_events) {
+  double wall[RUN_REPS], best_cpu = 0;
+  for (int i = 0; i < reps; ++i) {
+    double per_cpu;
+    wall[i] = run(m, d, sc, seconds, n_events, &per_cpu);
+    if (per_cpu > best_cpu) best_cpu = per_cpu;
+  }
+  qsort(wall, (size_t)reps, sizeof *wall, by_value);
+  return (repeated){wall[reps - 1], wall[reps / 2], best_cpu};
+}
+
 /* Median wall time of gf_state_save and gf_state_load of d's state, with 1000 events of the next frame queued. */
 static int state_times(const gf_model *m, gf_data *d) {
   enum { REPS = 201 };
@@ -150,13 +169,13 @@ int main(int argc, char **argv) {
   for (size_t i = 0; i < sizeof runs / sizeof runs[0]; ++i) {
     if (only && strcmp(only, runs[i].name) != 0) continue;
     long n_events;
-    double per_cpu;
-    const double rtf = run(m, d, runs[i].sc, runs[i].seconds * scale, &n_events, &per_cpu);
-    printf("snn.%s.rtf: %.1f\n", runs[i].name, rtf);
-    printf("snn.%s.rtf_cpu: %.1f\n", runs[i].name, per_cpu);
+    const repeated r = run_repeated(m, d, runs[i].sc, runs[i].seconds * scale, only ? 1 : RUN_REPS, &n_events);
+    printf("snn.%s.rtf: %.1f\n", runs[i].name, r.best);
+    printf("snn.%s.rtf_median: %.1f\n", runs[i].name, r.median);
+    printf("snn.%s.rtf_cpu: %.1f\n", runs[i].name, r.best_cpu);
     printf("snn.%s.events_per_s: %.0f\n", runs[i].name, n_events / (runs[i].seconds * scale));
     fflush(stdout);
-    if (runs[i].sc == SCEN_GRATING) grating_cpu = per_cpu;
+    if (runs[i].sc == SCEN_GRATING) grating_cpu = r.best_cpu;
   }
   if ((!only || strcmp(only, "state") == 0) && !state_times(m, d)) return 1;
   gf_data_free(d);
@@ -165,11 +184,10 @@ int main(int argc, char **argv) {
   /* reference in the same run: the plain stepwise path (every neuron at every step, as NEST does) */
   if (!create(1, &m, &d)) return 1;
   long n_events;
-  double per_cpu;
-  const double rtf = run(m, d, SCEN_GRATING, 1.0 * scale, &n_events, &per_cpu);
-  printf("snn.grating5hz.stepwise_rtf: %.1f\n", rtf);
-  printf("snn.grating5hz.stepwise_rtf_cpu: %.1f\n", per_cpu);
-  printf("snn.grating5hz.speedup_over_stepwise: %.1f\n", grating_cpu / per_cpu);
+  const repeated r = run_repeated(m, d, SCEN_GRATING, 1.0 * scale, STEPWISE_REPS, &n_events);
+  printf("snn.grating5hz.stepwise_rtf: %.1f\n", r.best);
+  printf("snn.grating5hz.stepwise_rtf_cpu: %.1f\n", r.best_cpu);
+  printf("snn.grating5hz.speedup_over_stepwise: %.1f\n", grating_cpu / r.best_cpu);
   gf_data_free(d);
   gf_model_free(m);
   return 0;
