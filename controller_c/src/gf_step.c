@@ -565,15 +565,19 @@ static void update_iaf(const gf_model *m, gf_data *d, int pi, double bex, double
   const int32_t rr = d->ref_r[pi];
   const int can_sleep = !p->always_step;
   const int bcast_input = bex != 0 || bin != 0;
-  for (int wi = 0; wi < p->n_words; ++wi) {
-    uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
-    const uint64_t planned = d->firing[p->word_off + wi];
-    uint64_t bits = *awake | planned | d->inbox[p->word_off + wi];
-    d->inbox[p->word_off + wi] = 0;
+  /* in locals: the neuron updates store through pointers the compiler must assume may reach these fields */
+  uint64_t *const active = d->active + p->word_off, *const awake_words = d->awake + p->word_off;
+  uint64_t *const firing = d->firing + p->word_off, *const inbox = d->inbox + p->word_off;
+  const int32_t first = p->offset, n_words = p->n_words;
+  for (int wi = 0; wi < n_words; ++wi) {
+    uint64_t *word = active + wi, *awake = awake_words + wi;
+    const uint64_t planned = firing[wi];
+    uint64_t bits = *awake | planned | inbox[wi];
+    inbox[wi] = 0;
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
-      const int32_t g = p->offset + wi * 64 + b;
+      const int32_t g = first + wi * 64 + b;
       gf_cell *c = &d->cell[g];
       if (!((*awake >> b) & 1)) {
         if ((planned >> b) & 1) fire_planned(m, d, pi, GF_KIND_IAF, awake, b, g);
@@ -626,8 +630,11 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
   const double tol = m->quiet_tol;
   const int spinn = kind == GF_KIND_TDE_SPINN;
   uint64_t *calendar = p->cal_off >= 0 ? cal_word(p, d, d->step, 0) : NULL;
-  for (int wi = 0; wi < p->n_words; ++wi) {
-    uint64_t *word = &d->active[p->word_off + wi], *awake = &d->awake[p->word_off + wi];
+  /* in locals: the neuron updates store through pointers the compiler must assume may reach these fields */
+  uint64_t *const active = d->active + p->word_off, *const awake_words = d->awake + p->word_off;
+  const int32_t first = p->offset, n_words = p->n_words;
+  for (int wi = 0; wi < n_words; ++wi) {
+    uint64_t *word = active + wi, *awake = awake_words + wi;
     uint64_t bits = *awake;
     if (calendar) {
       bits |= calendar[wi];
@@ -636,7 +643,7 @@ static GF_INLINE void update_tde_kind(const gf_model *m, gf_data *d, int pi, gf_
     while (bits) {
       const int b = ctz64(bits);
       bits &= bits - 1;
-      const int32_t g = p->offset + wi * 64 + b;
+      const int32_t g = first + wi * 64 + b;
       gf_cell *c = &d->cell[g];
       if (!((*awake >> b) & 1)) {
         fire_planned(m, d, pi, kind, awake, b, g);
