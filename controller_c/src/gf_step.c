@@ -419,17 +419,24 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
 
 /* A neuron's next-slot buffer (index = channel * n_neurons + neuron) is about to take an input: the neuron gets its own
  * state, awake at `at`; an iaf sleeper that cannot fire keeps sleeping: its update absorbs the input (absorb). */
+/* reach, for neuron g of population pi (iaf: of kind GF_KIND_IAF; its first neuron and bitmap word given), with the
+ * population's fields passed in: a projection's loop loads them once. */
+static inline void reach_in(const gf_model *m, gf_data *d, int pi, int iaf, int32_t first, int word_off, int32_t g,
+                            int64_t at) {
+  const int j = g - first;
+  const size_t wi = (size_t)(word_off + (j >> 6));
+  const uint64_t bit = 1ULL << (j & 63);
+  if (iaf && asleep_for_good(d, wi, bit, g))
+    d->inbox[wi] |= bit;
+  else
+    materialise(m, d, pi, g, at);
+}
+
 static inline void reach(const gf_model *m, gf_data *d, int32_t slot, int64_t at) {
   const int32_t g = slot >= m->n_neurons ? slot - m->n_neurons : slot;
   const int pi = m->pop_of[g];
   const gf_pop *p = &m->pop[pi];
-  const int j = g - p->offset;
-  const size_t wi = (size_t)(p->word_off + (j >> 6));
-  const uint64_t bit = 1ULL << (j & 63);
-  if (p->kind == GF_KIND_IAF && asleep_for_good(d, wi, bit, g))
-    d->inbox[wi] |= bit;
-  else
-    materialise(m, d, pi, g, at);
+  reach_in(m, d, pi, p->kind == GF_KIND_IAF, p->offset, p->word_off, g, at);
 }
 
 static inline void deliver(const gf_model *m, gf_data *d, int32_t slot, double w, int64_t at) {
@@ -770,27 +777,40 @@ static void route_list(const gf_model *m, gf_data *d, const gf_proj *q, const in
     d->bcast[q->tgt][q->ch] += q->weight * (double)count;
     return;
   }
-  const int off = m->pop[q->src].offset;
+  /* every target is in population q->tgt: its fields, the arrays and the step in locals, loaded once (the stores
+   * below would make the compiler reload them per synapse) */
+  const int off = m->pop[q->src].offset, n = m->n_neurons, pi = q->tgt;
+  const gf_pop *tp = &m->pop[pi];
+  const int iaf = tp->kind == GF_KIND_IAF, word_off = tp->word_off;
+  const int32_t first = tp->offset;
+  const int64_t at = d->step + 1;
+  double *buf = d->buf;
   if (q->convergent) { /* each target's sum takes the same additions as spike by spike */
-    int32_t n_hit = 0;
+    int32_t n_hit = 0, *hits = d->hits, *hit_list = d->hit_list;
     const int32_t *slots = m->syn_tgt + m->row_start[q->row_off]; /* rows of one synapse each: slot of source i */
     for (int k = 0; k < count; ++k) {
       const int32_t slot = slots[src_global ? src_global[k] - off : src_local[k]];
-      d->hit_list[n_hit] = slot; /* kept only at a target's first hit (no branch: the hits come in no order) */
-      n_hit += d->hits[slot]++ == 0;
+      hit_list[n_hit] = slot; /* kept only at a target's first hit (no branch: the hits come in no order) */
+      n_hit += hits[slot]++ == 0;
     }
+    const double w = q->weight;
     for (int32_t h = 0; h < n_hit; ++h) {
-      const int32_t slot = d->hit_list[h];
-      reach(m, d, slot, d->step + 1);
-      for (int32_t c = d->hits[slot]; c > 0; --c) d->buf[slot] += q->weight;
-      d->hits[slot] = 0;
+      const int32_t slot = hit_list[h];
+      reach_in(m, d, pi, iaf, first, word_off, slot >= n ? slot - n : slot, at);
+      for (int32_t c = hits[slot]; c > 0; --c) buf[slot] += w;
+      hits[slot] = 0;
     }
     return;
   }
+  const int32_t *rows = m->row_start + q->row_off, *syn_tgt = m->syn_tgt;
+  const double *syn_w = m->syn_w;
   for (int k = 0; k < count; ++k) {
     const int i = src_global ? src_global[k] - off : src_local[k];
-    const int32_t *rows = m->row_start + q->row_off;
-    for (int32_t s = rows[i]; s < rows[i + 1]; ++s) deliver(m, d, m->syn_tgt[s], m->syn_w[s], d->step + 1);
+    for (int32_t s = rows[i], end = rows[i + 1]; s < end; ++s) {
+      const int32_t slot = syn_tgt[s];
+      reach_in(m, d, pi, iaf, first, word_off, slot >= n ? slot - n : slot, at);
+      buf[slot] += syn_w[s];
+    }
   }
 }
 

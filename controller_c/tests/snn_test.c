@@ -50,6 +50,26 @@ static long drive(const gf_model *m, gf_data *d, int width, int height, int64_t 
   return total;
 }
 
+/* The routing relies on it: every synapse of a sparse projection reaches the projection's target population, and a
+ * convergent one has one synapse per source. */
+static void projection_targets(const gf_model *m) {
+  for (int k = 0; k < m->n_proj; ++k) {
+    const gf_proj *q = &m->proj[k];
+    if (q->broadcast) continue;
+    const int32_t *rows = m->row_start + q->row_off;
+    long outside = 0, not_single = 0;
+    for (int i = 0; i < m->pop[q->src].size; ++i) {
+      not_single += q->convergent && rows[i + 1] - rows[i] != 1;
+      for (int32_t s = rows[i]; s < rows[i + 1]; ++s) {
+        const int32_t slot = m->syn_tgt[s], g = slot >= m->n_neurons ? slot - m->n_neurons : slot;
+        outside += m->pop_of[g] != q->tgt;
+      }
+    }
+    CHECK(outside == 0 && not_single == 0, "projection %d: %ld synapses outside population %d, %ld convergent rows "
+          "not of one synapse", k, outside, q->tgt, not_single);
+  }
+}
+
 static void configuration(gf_network net, gf_profile prof, gf_input_mode mode) {
   gf_config cfg;
   char msg[GF_MSG_LEN];
@@ -58,6 +78,7 @@ static void configuration(gf_network net, gf_profile prof, gf_input_mode mode) {
   gf_model *m = NULL;
   CHECK(gf_model_create(&cfg, &m, msg, sizeof msg) == GF_OK, "create: %s", msg);
   if (!m) return;
+  projection_targets(m);
   gf_data *a = NULL, *b = NULL;
   CHECK(gf_data_create(m, &a) == GF_OK && gf_data_create(m, &b) == GF_OK, "data");
   const int w = 128, h = net == GF_NETWORK_NEST ? 40 : 128;
