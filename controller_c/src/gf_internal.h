@@ -81,6 +81,7 @@ typedef struct gf_poisson {
   int tgt_pop, tgt_first, n; /* one source per target neuron tgt_first .. tgt_first + n - 1 */
   double weight;
   double p_zero;     /* e^-lambda: probability of no spike in one step */
+  double p_some;     /* 1 - e^-lambda (as -expm1(-lambda)): probability of at least one */
   double log_p_zero; /* its logarithm (geometric gaps) */
   double lambda;
   int rng_off;       /* first stream in gf_data.rng */

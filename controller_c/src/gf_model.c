@@ -180,6 +180,7 @@ static void add_poisson(gf_model *m, int tgt_pop, double rate_hz, double w) {
   s->weight = w;
   s->lambda = rate_hz * GF_H_MS * 1e-3;
   s->p_zero = exp(-s->lambda);
+  s->p_some = -expm1(-s->lambda);
   s->log_p_zero = -s->lambda;
   s->rng_off = m->n_rng;
   s->n_words = (s->n + 63) / 64;

@@ -822,7 +822,7 @@ static int64_t poisson_gap(const gf_poisson *ps, gf_rng *rng) {
 
 /* Number of spikes in a step known to have at least one (zero-truncated Poisson, inverse CDF). */
 static int32_t poisson_count(const gf_poisson *ps, gf_rng *rng) {
-  const double target = gf_rng_uniform_pos(rng) * -expm1(-ps->lambda);
+  const double target = gf_rng_uniform_pos(rng) * ps->p_some;
   double term = ps->lambda * ps->p_zero, cum = term;
   int32_t k = 1;
   while (cum < target && k < 1000) {
