@@ -731,13 +731,26 @@ static void broadcast_to_sleepers(const gf_model *m, gf_data *d, int pi) {
   }
 }
 
+/* Any neuron of the population to update this step: awake, or an iaf one firing at a planned crossing or holding
+ * input, or a TDE one with a spike in the calendar. */
+static inline int has_work(const gf_pop *p, gf_data *d) {
+  uint64_t any = 0;
+  if (p->kind == GF_KIND_IAF)
+    for (int wi = p->word_off; wi < p->word_off + p->n_words; ++wi) any |= d->awake[wi] | d->firing[wi] | d->inbox[wi];
+  else {
+    const uint64_t *calendar = p->cal_off >= 0 ? cal_word(p, d, d->step, 0) : NULL;
+    for (int wi = 0; wi < p->n_words; ++wi) any |= d->awake[p->word_off + wi] | (calendar ? calendar[wi] : 0);
+  }
+  return any != 0;
+}
+
 static void update_population(const gf_model *m, gf_data *d, int pi) {
   const gf_pop *p = &m->pop[pi];
   d->n_spikes[pi] = 0;
   const double bex = d->bcast[pi][GF_CH_EX], bin = d->bcast[pi][GF_CH_IN];
   d->bcast[pi][GF_CH_EX] = d->bcast[pi][GF_CH_IN] = 0;
   if (p->kind != GF_KIND_IAF) {
-    if (d->n_active[pi]) update_tde(m, d, pi);
+    if (d->n_active[pi] && has_work(p, d)) update_tde(m, d, pi);
     return;
   }
   if (bex != 0 || bin != 0) broadcast_to_sleepers(m, d, pi);
@@ -765,7 +778,7 @@ static void update_population(const gf_model *m, gf_data *d, int pi) {
         fabs(d->ref_iin[pi]) <= tol)
       d->ref_u[pi] = d->ref_iex[pi] = d->ref_iin[pi] = 0;
   }
-  if (d->n_active[pi]) update_iaf(m, d, pi, bex, bin);
+  if (d->n_active[pi] && has_work(p, d)) update_iaf(m, d, pi, bex, bin);
 }
 
 /* ---- spike routing (spec 1.4, 3.4) ------------------------------------------------------------ */
