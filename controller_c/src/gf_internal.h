@@ -141,7 +141,7 @@ typedef struct gf_pending {
   int64_t step;   /* iteration at which the input is read (derived from t_us and the kind) */
   double weight;  /* GF_PENDING_SPIKE only */
   int32_t target; /* camera: global SPTC neuron; spike: buffer index channel * n_neurons + neuron */
-  int32_t order;  /* push order, for a stable sort */
+  uint32_t order; /* push order, for a stable sort (modulo 2^32: the queue's entries span far less) */
   int32_t kind;
 } gf_pending;
 
@@ -199,7 +199,7 @@ struct gf_data {
   gf_pending *pending, *scratch;
   size_t n_pending, head;
   int pending_sorted;
-  int32_t push_order;
+  uint32_t push_order;
   /* mode N: the latest frame of the running DC window (targets of its events) */
   int64_t frame_t_us;
   int32_t *frame_target;

@@ -996,7 +996,7 @@ static void apply_dc(const gf_model *m, gf_data *d, const uint8_t *mask) {
 }
 
 static int pending_before(const gf_pending *a, const gf_pending *b) {
-  return a->step < b->step || (a->step == b->step && a->order < b->order);
+  return a->step < b->step || (a->step == b->step && a->order - b->order > UINT32_MAX / 2); /* a pushed first */
 }
 
 /* Stable merge sort of the unread part of the queue by delivery step (camera events usually arrive in order:
@@ -1069,16 +1069,22 @@ gf_status gf_push_events(const gf_model *model, gf_data *data, const gf_event *e
     }
   }
   if (!reserve(model, data, n, msg, msg_len)) return GF_ERR_EVENT;
+  /* the queue's end, the push counter and the pixel table in locals: the entries' stores would reload them */
+  gf_pending *queue = data->pending + data->n_pending;
+  const int32_t *pixel_target = model->pixel_target, width = model->cam_width;
+  const uint32_t order = data->push_order;
   for (size_t i = 0; i < n; ++i) {
     const gf_event *e = &events[i];
-    gf_pending *p = &data->pending[data->n_pending++];
+    gf_pending *p = &queue[i];
     p->t_us = e->t_us;
     p->weight = 0;
-    p->target = model->pixel_target[2 * (e->y * model->cam_width + e->x) + e->polarity];
-    p->order = data->push_order++;
+    p->target = pixel_target[2 * (e->y * width + e->x) + e->polarity];
+    p->order = order + (uint32_t)i;
     p->kind = GF_PENDING_CAMERA;
     p->step = gf_pending_step(model, p);
   }
+  data->n_pending += n;
+  data->push_order = order + (uint32_t)n;
   if (n) data->pending_sorted = 0;
   return GF_OK;
 }

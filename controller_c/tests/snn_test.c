@@ -132,6 +132,33 @@ static void configuration(gf_network net, gf_profile prof, gf_input_mode mode) {
   gf_model_free(m);
 }
 
+/* The queue's push counter wraps modulo 2^32 (a day of events at the camera cap): inputs of one step keep their push
+ * order across the wrap, so their sum into a neuron has the same bits as without the wrap. */
+static void push_order_wraps(void) {
+  gf_config cfg;
+  char msg[GF_MSG_LEN];
+  gf_model *m = NULL;
+  gf_data *a = NULL, *b = NULL;
+  CHECK(gf_config_init(&cfg, GF_NETWORK_NEST, GF_PROFILE_PAPER) == GF_OK &&
+            gf_model_create(&cfg, &m, msg, sizeof msg) == GF_OK && gf_data_create(m, &a) == GF_OK &&
+            gf_data_create(m, &b) == GF_OK, "create: %s", msg);
+  if (!m || !a || !b) return;
+  b->push_order = UINT32_MAX - 1; /* the third input below is pushed as 0 */
+  const double w[5] = {0.1, 0.2, 0.3, 1e-3, 7.7}; /* summed in another order, the bits differ */
+  gf_data *both[2] = {a, b};
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < 5; ++i)
+      CHECK(gf_inject_spike(m, both[k], 0, 7, 0, w[i], 1000, msg, sizeof msg) == GF_OK, "inject: %s", msg);
+  gf_neuron_state sa, sb;
+  CHECK(gf_advance(m, a, 1500) == GF_OK && gf_advance(m, b, 1500) == GF_OK, "advance");
+  CHECK(gf_neuron(m, a, 0, 7, &sa) == GF_OK && gf_neuron(m, b, 0, 7, &sb) == GF_OK, "probe");
+  CHECK(sa.i_ex == sb.i_ex && sa.i_ex > 0, "inputs of one step summed out of push order across the wrap: %.17g vs %.17g",
+        sa.i_ex, sb.i_ex);
+  gf_data_free(a);
+  gf_data_free(b);
+  gf_model_free(m);
+}
+
 static void bad_configurations(void) {
   gf_config cfg;
   char msg[GF_MSG_LEN];
@@ -341,6 +368,7 @@ int main(int argc, char **argv) {
     return 2;
   }
   bad_configurations();
+  push_order_wraps();
   random_configurations();
   extreme_time_constants();
   state_image_fields();
