@@ -417,10 +417,9 @@ static GF_INLINE void settle(const gf_model *m, gf_data *d, const gf_pop *p, gf_
 }
 
 
-/* A neuron's next-slot buffer (index = channel * n_neurons + neuron) is about to take an input: the neuron gets its own
- * state, awake at `at`; an iaf sleeper that cannot fire keeps sleeping: its update absorbs the input (absorb). */
-/* reach, for neuron g of population pi (iaf: of kind GF_KIND_IAF; its first neuron and bitmap word given), with the
- * population's fields passed in: a projection's loop loads them once. */
+/* Neuron g of population pi is about to take an input in its next-slot buffer: it gets its own state, awake at `at`;
+ * an iaf sleeper that cannot fire keeps sleeping: its update absorbs the input (absorb). The population's fields
+ * come as arguments (iaf: of kind GF_KIND_IAF; its first neuron and bitmap word): a projection's loop loads them once. */
 static inline void reach_in(const gf_model *m, gf_data *d, int pi, int iaf, int32_t first, int word_off, int32_t g,
                             int64_t at) {
   const int j = g - first;
@@ -432,6 +431,7 @@ static inline void reach_in(const gf_model *m, gf_data *d, int pi, int iaf, int3
     materialise(m, d, pi, g, at);
 }
 
+/* reach_in for a buffer index (channel * n_neurons + neuron) of any population. */
 static inline void reach(const gf_model *m, gf_data *d, int32_t slot, int64_t at) {
   const int32_t g = slot >= m->n_neurons ? slot - m->n_neurons : slot;
   const int pi = m->pop_of[g];
