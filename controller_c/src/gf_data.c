@@ -311,6 +311,11 @@ static const uint8_t *values(io *s, void *mem, size_t count, size_t width) {
   return section(s, mem, width, count, count, width);
 }
 
+/* One field of `count` consecutive neuron records, saved whole as a column. */
+static const uint8_t *column(io *s, void *field, size_t count, size_t width) {
+  return section(s, field, sizeof(gf_cell), count, count, width);
+}
+
 /* Range checks of a section (check pass only). The failing value is compared with its bounds once more here:
  * libFuzzer's comparison tracing then sees it (the image_find_* scans are not traced in the fuzz targets). */
 static void check_i64(io *s, const uint8_t *p, size_t count, int64_t lo, int64_t hi) {
@@ -381,20 +386,19 @@ static void walk_pop(const gf_model *m, gf_data *d, io *s, int p, int64_t step) 
   const size_t k = (size_t)pp->size, words = (size_t)pp->n_words, hist = (size_t)pp->history;
   const int g = pp->offset;
   gf_cell *c = d->cell + g;
-  const size_t cs = sizeof *c;
-  section(s, &c->u, cs, k, k, 8);
-  section(s, &c->iex, cs, k, k, 8);
-  section(s, &c->iin, cs, k, k, 8);
-  section(s, &c->m, cs, k, k, 8);
-  section(s, &c->itp, cs, k, k, 8);
+  column(s, &c->u, k, 8);
+  column(s, &c->iex, k, 8);
+  column(s, &c->iin, k, 8);
+  column(s, &c->m, k, 8);
+  column(s, &c->itp, k, 8);
   values(s, d->i0 + g, k, 8);
-  check_i32(s, section(s, &c->r, cs, k, k, 4), k, 0, pp->n_ref);
+  check_i32(s, column(s, &c->r, k, 4), k, 0, pp->n_ref);
   values(s, d->buf + g, k, 8);
   values(s, d->buf + m->n_neurons + g, k, 8);
-  check_i64(s, section(s, &c->since, cs, k, k, 8), k, 0, step);
-  check_i64(s, section(s, &c->wake_at, cs, k, k, 8), k, step, GF_FOREVER);
-  section(s, &c->quiet, cs, k, k, 1);
-  check_u8(s, section(s, &c->plan, cs, k, k, 1), k, GF_PLAN_FIRE);
+  check_i64(s, column(s, &c->since, k, 8), k, 0, step);
+  check_i64(s, column(s, &c->wake_at, k, 8), k, step, GF_FOREVER);
+  column(s, &c->quiet, k, 1);
+  check_u8(s, column(s, &c->plan, k, 1), k, GF_PLAN_FIRE);
   const uint8_t *active = values(s, d->active + pp->word_off, words, 8);
   const uint8_t *awake = values(s, d->awake + pp->word_off, words, 8);
   if (s->pass == PASS_CHECK && awake)
